@@ -1,5 +1,6 @@
 //! `Ekf`: the allocation-free predict/update engine.
 
+use crate::block_kernel::BlockOut;
 use crate::dense::{all_finite, view_mut};
 use crate::error::{EkfError, Fail, ModelError};
 use crate::layout::StateLayout;
@@ -51,6 +52,8 @@ pub struct Ekf {
     /// Column indices and values of the non-zeros of one row of H.
     pub(crate) nz_idx: Vec<usize>,
     pub(crate) nz_val: Vec<f64>,
+    /// Values of a small block's rows at its non-zero columns (3 per column).
+    pub(crate) nz_blk: Vec<f64>,
     /// Scratch of a scalar row (b, k, v; 3 × n4) for large n.
     pub(crate) kb: Vec<f64>,
     /// n rounded up to a multiple of 4: leading dimension of the working covariance.
@@ -120,6 +123,7 @@ impl Ekf {
             chol: vec![0.0; mm * mm],
             nz_idx: vec![0; n],
             nz_val: vec![0.0; n],
+            nz_blk: vec![0.0; n * crate::block_kernel::MAX_ROWS],
             kb: vec![0.0; 3 * n4],
             n4,
             pw: vec![0.0; n4 * n],
@@ -313,10 +317,14 @@ impl Ekf {
         }
         self.load_working();
         self.dx.fill(0.0);
-        let nis = self.apply_rows(0, m, m)?;
-        if gate.is_some_and(|g| nis > g) {
-            return Ok(UpdateReport { outcome: UpdateOutcome::Gated, nis, dim: m });
-        }
+        let nis = match self.apply_block(0, m, m, gate) {
+            BlockOut::Applied(nis) => nis,
+            BlockOut::Gated(nis) => {
+                return Ok(UpdateReport { outcome: UpdateOutcome::Gated, nis, dim: m });
+            }
+            BlockOut::NotPositiveDefinite => return Err(Fail::NotPositiveDefinite),
+            BlockOut::NonFinite => return Err(Fail::NonFiniteState("update")),
+        };
         self.commit_update()?;
         Ok(UpdateReport { outcome: UpdateOutcome::Applied, nis, dim: m })
     }

@@ -18,6 +18,7 @@
 //! linearisation point with per-block gating. Propagation (faer products) skips the products
 //! for diagonal rows of F (constant and Gauss–Markov states).
 
+mod block_kernel;
 mod dense;
 mod engine;
 mod error;

@@ -15,6 +15,7 @@
 use crate::dense::all_finite;
 use crate::engine::Ekf;
 use crate::error::Fail;
+use crate::block_kernel::{BlockOut, MAX_N4, MAX_ROWS, SmallBlock};
 use crate::row_kernel::Rows;
 
 /// The first non-finite quantity of the row block `row..row + m` ("innovation", "H" or "R");
@@ -66,12 +67,58 @@ impl Ekf {
         all_finite(w)
     }
 
+    /// Applies rows `row..row + m` of y, H and R (leading dimension `ld`) to Pw and `dx` as
+    /// one block, gated on `gate`. Unless the outcome is `Applied`, Pw and `dx` are unchanged.
+    ///
+    /// Blocks of up to three rows (n ≤ 16) are applied at once (the NIS is known before Pw is
+    /// touched); larger ones as scalar rows from a checkpoint. Overwrites the block's rows of
+    /// y and H in the second case when R is not diagonal.
+    pub(crate) fn apply_block(
+        &mut self,
+        row: usize,
+        m: usize,
+        ld: usize,
+        gate: Option<f64>,
+    ) -> BlockOut {
+        if m <= MAX_ROWS && self.n4 <= MAX_N4 {
+            let blk = SmallBlock {
+                pw: &mut self.pw,
+                n: self.n,
+                n4: self.n4,
+                h: &self.h,
+                r: &self.r,
+                y: &self.y,
+                ld,
+                row,
+                m,
+                dx: &mut self.dx,
+                gate,
+                nz_idx: &mut self.nz_idx,
+                nz_val: &mut self.nz_blk,
+            };
+            return blk.apply(self.arch);
+        }
+        self.pw_ck.copy_from_slice(&self.pw);
+        self.dx_ck.copy_from_slice(&self.dx);
+        let out = match self.apply_rows(row, m, ld) {
+            Ok(nis) if gate.is_some_and(|g| nis > g) => BlockOut::Gated(nis),
+            Ok(nis) => BlockOut::Applied(nis),
+            Err(Fail::NotPositiveDefinite) => BlockOut::NotPositiveDefinite,
+            Err(_) => BlockOut::NonFinite,
+        };
+        if !matches!(out, BlockOut::Applied(_)) {
+            self.pw.copy_from_slice(&self.pw_ck);
+            self.dx.copy_from_slice(&self.dx_ck);
+        }
+        out
+    }
+
     /// Applies rows `row..row + m` of y, H and R (leading dimension `ld`) to the working
     /// covariance Pw and the accumulated correction `dx`; returns the block's NIS.
     ///
     /// Overwrites those rows of y and H when R is not diagonal. On `Err` Pw and `dx` are
     /// partly updated (the caller restores or discards them).
-    pub(crate) fn apply_rows(&mut self, row: usize, m: usize, ld: usize) -> Result<f64, Fail> {
+    fn apply_rows(&mut self, row: usize, m: usize, ld: usize) -> Result<f64, Fail> {
         let (n, n4) = (self.n, self.n4);
         self.decorrelate(row, m, ld)?;
         let rows = Rows {

@@ -8,6 +8,7 @@
 
 use std::ops::DerefMut;
 
+use crate::block_kernel::BlockOut;
 use crate::dense::{all_finite, view_ld_mut};
 use crate::engine::Ekf;
 use crate::error::{EkfError, Fail};
@@ -114,35 +115,24 @@ impl Ekf {
         let mut applied = 0;
         for b in 0..self.blocks.len() {
             let (i, r0, m) = self.blocks[b];
-            if applied > 0 {
-                self.pw_ck.copy_from_slice(&self.pw);
-                self.dx_ck.copy_from_slice(&self.dx);
-            }
             let rep = &mut reports[i];
-            let outcome = match self.apply_rows(r0, m, l) {
-                Ok(nis) => {
+            rep.outcome = match self.apply_block(r0, m, l, models[i].chi2_gate()) {
+                BlockOut::Applied(nis) => {
                     rep.nis = nis;
-                    if models[i].chi2_gate().is_some_and(|g| nis > g) {
-                        UpdateOutcome::Gated
-                    } else {
-                        UpdateOutcome::Applied
-                    }
+                    UpdateOutcome::Applied
                 }
-                Err(Fail::NotPositiveDefinite) => {
+                BlockOut::Gated(nis) => {
+                    rep.nis = nis;
+                    UpdateOutcome::Gated
+                }
+                BlockOut::NotPositiveDefinite => {
                     UpdateOutcome::Refused(Refusal::NotPositiveDefinite)
                 }
-                Err(_) => UpdateOutcome::Refused(Refusal::NonFiniteState),
+                BlockOut::NonFinite => UpdateOutcome::Refused(Refusal::NonFiniteState),
             };
-            rep.outcome = outcome;
-            if outcome == UpdateOutcome::Applied {
+            if rep.outcome == UpdateOutcome::Applied {
                 self.blocks[applied] = (i, r0, m);
                 applied += 1;
-            } else if applied > 0 {
-                self.pw.copy_from_slice(&self.pw_ck);
-                self.dx.copy_from_slice(&self.dx_ck);
-            } else {
-                self.load_working();
-                self.dx.fill(0.0);
             }
         }
         self.blocks.truncate(applied);

@@ -1,0 +1,448 @@
+//! The Joseph-form update of one block of up to three rows at once (engine-internal).
+//!
+//! With B = P Hᵀ, S = H B + R, K = B S⁻¹ and W = K S − B, the Joseph form
+//! (I − K H) P (I − K H)ᵀ + K R Kᵀ equals P − K Bᵀ − B Kᵀ + K S Kᵀ = P + K Wᵀ − B Kᵀ for any
+//! K (W is zero for the optimal gain, and kept: it makes the result insensitive to rounding
+//! in K). S⁻¹ is the adjugate over the determinant; S is positive definite iff its leading
+//! minors are. The NIS ỹᵀ S⁻¹ ỹ (ỹ = y − H δx) is known before P is touched, so a gated
+//! block leaves P and δx as they were. The working covariance Pw is padded (leading dimension
+//! n4); B, K and W are held as `C` groups of four lanes, compiled for AVX2/FMA where the CPU
+//! has it (pulp's run-time dispatch). The caller symmetrises P.
+
+/// Lanes of one group.
+const W: usize = 4;
+
+/// Largest block handled here.
+pub(crate) const MAX_ROWS: usize = 3;
+
+/// Largest n4 handled here.
+pub(crate) const MAX_N4: usize = 16;
+
+/// Rows `row..row + m` (m ≤ 3) of H, y and R (leading dimension `ld`), gated on `gate`.
+pub(crate) struct SmallBlock<'a> {
+    pub pw: &'a mut [f64],
+    pub n: usize,
+    pub n4: usize,
+    pub h: &'a [f64],
+    pub r: &'a [f64],
+    pub y: &'a [f64],
+    pub ld: usize,
+    pub row: usize,
+    pub m: usize,
+    pub dx: &'a mut [f64],
+    pub gate: Option<f64>,
+    /// Union of the rows' non-zero columns, and the rows' values there (3 per column).
+    pub nz_idx: &'a mut [usize],
+    pub nz_val: &'a mut [f64],
+}
+
+/// What a block did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum BlockOut {
+    /// Applied (NIS).
+    Applied(f64),
+    /// Above the gate (NIS); nothing changed.
+    Gated(f64),
+    /// S not positive definite; nothing changed.
+    NotPositiveDefinite,
+    /// The NIS is not a number; nothing changed.
+    NonFinite,
+}
+
+impl SmallBlock<'_> {
+    /// Applies the block (m ≤ [`MAX_ROWS`], n4 ≤ [`MAX_N4`]).
+    pub(crate) fn apply(self, arch: pulp::Arch) -> BlockOut {
+        arch.dispatch(self)
+    }
+
+    #[inline(always)]
+    pub(crate) fn sized<const FMA: bool>(self) -> BlockOut {
+        match (self.m, self.n4 / W) {
+            (1, 1) => block::<1, 1, FMA>(self),
+            (1, 2) => block::<1, 2, FMA>(self),
+            (1, 3) => block::<1, 3, FMA>(self),
+            (1, 4) => block::<1, 4, FMA>(self),
+            (2, 1) => block::<2, 1, FMA>(self),
+            (2, 2) => block::<2, 2, FMA>(self),
+            (2, 3) => block::<2, 3, FMA>(self),
+            (2, 4) => block::<2, 4, FMA>(self),
+            (3, 1) => block::<3, 1, FMA>(self),
+            (3, 2) => block::<3, 2, FMA>(self),
+            (3, 3) => block::<3, 3, FMA>(self),
+            _ => block::<3, 4, FMA>(self),
+        }
+    }
+}
+
+impl pulp::WithSimd for SmallBlock<'_> {
+    type Output = BlockOut;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> BlockOut {
+        // With the features enabled here (x86-v3 at most), four f64 lanes means AVX2 + FMA.
+        if S::F64_LANES >= 4 { self.sized::<true>() } else { self.sized::<false>() }
+    }
+}
+
+/// a b + c, fused when `FMA`.
+#[inline(always)]
+fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if FMA { a.mul_add(b, c) } else { a * b + c }
+}
+
+/// S⁻¹ of a symmetric M × M matrix (M ≤ 3), or `None` unless S is positive definite.
+#[inline(always)]
+fn inverse<const M: usize>(s: &[[f64; M]; M]) -> Option<[[f64; M]; M]> {
+    let mut inv = [[0.0; M]; M];
+    let at = |i: usize, j: usize| s[i.min(M - 1)][j.min(M - 1)];
+    let a = at(0, 0);
+    let pd = |v: f64| v > 0.0 && v.is_finite();
+    match M {
+        1 => {
+            if !pd(a) {
+                return None;
+            }
+            inv[0][0] = 1.0 / a;
+        }
+        2 => {
+            let (b, d) = (at(0, 1), at(1, 1));
+            let det = a * d - b * b;
+            if !(pd(a) && pd(det)) {
+                return None;
+            }
+            let id = 1.0 / det;
+            let v = [[d * id, -b * id], [-b * id, a * id]];
+            for (i, row) in inv.iter_mut().enumerate() {
+                for (j, x) in row.iter_mut().enumerate() {
+                    *x = v[i][j];
+                }
+            }
+        }
+        _ => {
+            let (b, c, d, e, f) = (at(0, 1), at(0, 2), at(1, 1), at(1, 2), at(2, 2));
+            // Cofactors of the symmetric matrix [[a b c] [b d e] [c e f]].
+            let (ca, cb, cc) = (d * f - e * e, c * e - b * f, b * e - c * d);
+            let (cd, ce, cf) = (a * f - c * c, b * c - a * e, a * d - b * b);
+            let det = a * ca + b * cb + c * cc;
+            if !(pd(a) && pd(cf) && pd(det)) {
+                return None;
+            }
+            let id = 1.0 / det;
+            let v = [[ca, cb, cc], [cb, cd, ce], [cc, ce, cf]];
+            for (i, row) in inv.iter_mut().enumerate() {
+                for (j, x) in row.iter_mut().enumerate() {
+                    *x = v[i][j] * id;
+                }
+            }
+        }
+    }
+    Some(inv)
+}
+
+/// The block with M rows and columns of `C` groups.
+#[inline(always)]
+fn block<const M: usize, const C: usize, const FMA: bool>(blk: SmallBlock<'_>) -> BlockOut {
+    let SmallBlock { pw, n, n4, h, r, y, ld, row, dx, gate, nz_idx, nz_val, .. } = blk;
+    // Columns where some row of the block is non-zero (branch-free compaction).
+    let mut nz = 0;
+    {
+        let vals = nz_val[..n * MAX_ROWS].as_chunks_mut::<MAX_ROWS>().0;
+        for j in 0..n {
+            let hj = &h[j * ld + row..j * ld + row + M];
+            let mut any = false;
+            for (v, &x) in vals[nz].iter_mut().zip(hj) {
+                *v = x;
+                any |= x != 0.0;
+            }
+            nz_idx[nz] = j;
+            nz += usize::from(any);
+        }
+    }
+    let (idx, hv) = (&nz_idx[..nz], &nz_val[..nz * MAX_ROWS]);
+    let hv = hv.as_chunks::<MAX_ROWS>().0;
+    // B = Pw Hᵀ (row i of the block in b[i]).
+    let mut b = [[[0.0; W]; C]; M];
+    {
+        let cols = pw[..n4 * n].as_chunks::<W>().0.as_chunks::<C>().0;
+        for (&j, hj) in idx.iter().zip(hv) {
+            let col = &cols[j];
+            for i in 0..M {
+                for c in 0..C {
+                    for t in 0..W {
+                        b[i][c][t] = madd::<FMA>(hj[i], col[c][t], b[i][c][t]);
+                    }
+                }
+            }
+        }
+    }
+    let flat: [[f64; 4 * W]; M] =
+        std::array::from_fn(|i| std::array::from_fn(|e| if e < W * C { b[i][e / W][e % W] } else { 0.0 }));
+
+    // S = H B + R (upper triangle, mirrored; R enters as ½(R + Rᵀ)) and ỹ = y − H δx.
+    let mut s = [[0.0; M]; M];
+    let mut innov = [0.0; M];
+    let rr = |i: usize, j: usize| r[(row + j) * ld + row + i];
+    for i in 0..M {
+        innov[i] = y[row + i];
+        for j in i..M {
+            s[i][j] = 0.5 * (rr(i, j) + rr(j, i));
+        }
+    }
+    for (&t, ht) in idx.iter().zip(hv) {
+        for i in 0..M {
+            innov[i] -= ht[i] * dx[t];
+            for j in i..M {
+                s[i][j] = madd::<FMA>(ht[i], flat[j][t], s[i][j]);
+            }
+        }
+    }
+    for i in 0..M {
+        for j in 0..i {
+            s[i][j] = s[j][i];
+        }
+    }
+    let Some(s_inv) = inverse::<M>(&s) else { return BlockOut::NotPositiveDefinite };
+    // z = S⁻¹ ỹ, NIS = ỹᵀ z.
+    let mut z = [0.0; M];
+    let mut nis = 0.0;
+    for i in 0..M {
+        for j in 0..M {
+            z[i] = madd::<FMA>(s_inv[i][j], innov[j], z[i]);
+        }
+        nis = madd::<FMA>(innov[i], z[i], nis);
+    }
+    if nis.is_nan() {
+        return BlockOut::NonFinite;
+    }
+    if gate.is_some_and(|g| nis > g) {
+        return BlockOut::Gated(nis);
+    }
+
+    // K = B S⁻¹ and W = K S − B; δx += B z (= K ỹ).
+    let mut k = [[[0.0; W]; C]; M];
+    let mut w = [[[0.0; W]; C]; M];
+    for i in 0..M {
+        for c in 0..C {
+            for t in 0..W {
+                let mut v = 0.0;
+                for j in 0..M {
+                    v = madd::<FMA>(s_inv[i][j], b[j][c][t], v);
+                }
+                k[i][c][t] = v;
+            }
+        }
+    }
+    for i in 0..M {
+        for c in 0..C {
+            for t in 0..W {
+                let mut v = -b[i][c][t];
+                for j in 0..M {
+                    v = madd::<FMA>(s[i][j], k[j][c][t], v);
+                }
+                w[i][c][t] = v;
+            }
+        }
+    }
+    for (e, d) in dx[..n].iter_mut().enumerate() {
+        let mut v = *d;
+        for i in 0..M {
+            v = madd::<FMA>(flat[i][e], z[i], v);
+        }
+        *d = v;
+    }
+    let kf: [[f64; 4 * W]; M] =
+        std::array::from_fn(|i| std::array::from_fn(|e| if e < W * C { k[i][e / W][e % W] } else { 0.0 }));
+    let wf: [[f64; 4 * W]; M] =
+        std::array::from_fn(|i| std::array::from_fn(|e| if e < W * C { w[i][e / W][e % W] } else { 0.0 }));
+    // Pw += K Wᵀ − B Kᵀ, column by column, in passes of `per` rows (k and b of a pass stay in
+    // registers: 2 · per · C ≤ 12 of the 16 vector registers).
+    let per = (6 / C).clamp(1, M);
+    let cols = pw[..n4 * n].as_chunks_mut::<W>().0.as_chunks_mut::<C>().0;
+    let mut i0 = 0;
+    while i0 < M {
+        let i1 = (i0 + per).min(M);
+        for (l, col) in cols.iter_mut().enumerate() {
+            let mut acc = *col;
+            for i in i0..i1 {
+                let (wl, kl) = (wf[i][l], kf[i][l]);
+                for c in 0..C {
+                    for t in 0..W {
+                        acc[c][t] = madd::<FMA>(k[i][c][t], wl, madd::<FMA>(-b[i][c][t], kl, acc[c][t]));
+                    }
+                }
+            }
+            *col = acc;
+        }
+        i0 = i1;
+    }
+    BlockOut::Applied(nis)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Dense textbook Joseph update of one block: K = P Hᵀ S⁻¹, P ← (I − K H) P (I − K H)ᵀ + K R Kᵀ.
+    fn reference(p: &[f64], n: usize, h: &[Vec<f64>], r: &[Vec<f64>], y: &[f64]) -> (Vec<f64>, Vec<f64>, f64) {
+        let m = h.len();
+        let pm = |i: usize, j: usize| p[j * n + i];
+        let b: Vec<Vec<f64>> = (0..m).map(|a| (0..n).map(|i| (0..n).map(|j| pm(i, j) * h[a][j]).sum()).collect()).collect();
+        let s: Vec<Vec<f64>> = (0..m)
+            .map(|a| (0..m).map(|c| r[a][c] + (0..n).map(|j| h[a][j] * b[c][j]).sum::<f64>()).collect())
+            .collect();
+        // S⁻¹ by Gauss–Jordan.
+        let mut aug: Vec<Vec<f64>> =
+            (0..m).map(|a| (0..2 * m).map(|c| if c < m { s[a][c] } else { f64::from(u8::from(c - m == a)) }).collect()).collect();
+        for c in 0..m {
+            let piv = aug[c][c];
+            for v in aug[c].iter_mut() {
+                *v /= piv;
+            }
+            for a in 0..m {
+                if a != c {
+                    let f = aug[a][c];
+                    let rowc = aug[c].clone();
+                    for (v, rc) in aug[a].iter_mut().zip(rowc) {
+                        *v -= f * rc;
+                    }
+                }
+            }
+        }
+        let si = |a: usize, c: usize| aug[a][m + c];
+        let k: Vec<Vec<f64>> = (0..n).map(|i| (0..m).map(|c| (0..m).map(|a| b[a][i] * si(a, c)).sum()).collect()).collect();
+        let ikh = |i: usize, j: usize| f64::from(u8::from(i == j)) - (0..m).map(|c| k[i][c] * h[c][j]).sum::<f64>();
+        let mut out = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                let mut v = 0.0;
+                for a in 0..n {
+                    for c in 0..n {
+                        v += ikh(i, a) * pm(a, c) * ikh(j, c);
+                    }
+                }
+                for a in 0..m {
+                    for c in 0..m {
+                        v += k[i][a] * r[a][c] * k[j][c];
+                    }
+                }
+                out[j * n + i] = v;
+            }
+        }
+        let dx: Vec<f64> = (0..n).map(|i| (0..m).map(|c| k[i][c] * y[c]).sum()).collect();
+        let nis = (0..m).map(|a| (0..m).map(|c| y[a] * si(a, c) * y[c]).sum::<f64>()).sum();
+        (out, dx, nis)
+    }
+
+    /// Every (rows, groups, fused or not) variant gives the dense Joseph update; a gated or
+    /// indefinite block changes nothing.
+    #[test]
+    fn every_variant_matches_the_dense_joseph_update() {
+        let mut seed = 11u64;
+        let mut rnd = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64) / ((1u64 << 53) as f64) - 0.5
+        };
+        for n in [1usize, 3, 4, 6, 9, 11, 13, 16] {
+            for m in 1..=MAX_ROWS {
+                let n4 = n.next_multiple_of(W);
+                let a: Vec<f64> = (0..n * n).map(|_| rnd()).collect();
+                let p: Vec<f64> = (0..n * n)
+                    .map(|e| {
+                        let (i, j) = (e % n, e / n);
+                        (0..n).map(|t| a[t * n + i] * a[t * n + j]).sum::<f64>() + f64::from(u8::from(i == j))
+                    })
+                    .collect();
+                let hs: Vec<Vec<f64>> =
+                    (0..m).map(|i| (0..n).map(|j| if (i + 2 * j) % 3 == 2 { 0.0 } else { rnd() }).collect()).collect();
+                // A correlated R = L Lᵀ + 0.1 I.
+                let l: Vec<f64> = (0..m * m).map(|_| rnd()).collect();
+                let rs: Vec<Vec<f64>> = (0..m)
+                    .map(|i| (0..m).map(|j| (0..m).map(|t| l[t * m + i] * l[t * m + j]).sum::<f64>() + 0.1 * f64::from(u8::from(i == j))).collect())
+                    .collect();
+                let ys: Vec<f64> = (0..m).map(|_| rnd()).collect();
+                let (p_ref, dx_ref, nis_ref) = reference(&p, n, &hs, &rs, &ys);
+                // Stacked layout: the block at rows 1.. of a leading dimension m + 1.
+                let ld = m + 1;
+                let mut h = vec![0.0; ld * n];
+                let mut r = vec![0.0; ld * ld];
+                let mut y = vec![0.0; ld];
+                for i in 0..m {
+                    y[1 + i] = ys[i];
+                    for j in 0..n {
+                        h[j * ld + 1 + i] = hs[i][j];
+                    }
+                    for j in 0..m {
+                        r[(1 + j) * ld + 1 + i] = rs[i][j];
+                    }
+                }
+                let mut pw0 = vec![0.0; n4 * n];
+                for j in 0..n {
+                    pw0[j * n4..j * n4 + n].copy_from_slice(&p[j * n..(j + 1) * n]);
+                }
+                for variant in 0..3 {
+                    for gate in [None, Some(0.9 * nis_ref)] {
+                        let (mut pw, mut dx) = (pw0.clone(), vec![0.0; n]);
+                        let (mut nz_idx, mut nz_val) = (vec![0; n], vec![0.0; n * MAX_ROWS]);
+                        let blk = SmallBlock {
+                            pw: &mut pw,
+                            n,
+                            n4,
+                            h: &h,
+                            r: &r,
+                            y: &y,
+                            ld,
+                            row: 1,
+                            m,
+                            dx: &mut dx,
+                            gate,
+                            nz_idx: &mut nz_idx,
+                            nz_val: &mut nz_val,
+                        };
+                        let out = match variant {
+                            0 => blk.sized::<true>(),
+                            1 => blk.sized::<false>(),
+                            _ => blk.apply(pulp::Arch::new()),
+                        };
+                        let what = format!("n {n} m {m} variant {variant} gate {gate:?}");
+                        if gate.is_some() {
+                            assert!(matches!(out, BlockOut::Gated(v) if (v - nis_ref).abs() < 1e-9), "{what}");
+                            assert!(pw == pw0 && dx.iter().all(|&d| d == 0.0), "{what}");
+                            continue;
+                        }
+                        assert!(matches!(out, BlockOut::Applied(v) if (v - nis_ref).abs() < 1e-9), "{what}");
+                        for j in 0..n {
+                            for i in 0..n {
+                                let sym = 0.5 * (pw[j * n4 + i] + pw[i * n4 + j]);
+                                assert!((sym - p_ref[j * n + i]).abs() < 1e-9, "{what}: P({i}, {j})");
+                            }
+                            assert!(pw[j * n4 + n..(j + 1) * n4].iter().all(|&v| v == 0.0), "{what}: padding");
+                        }
+                        assert!(dx.iter().zip(&dx_ref).all(|(a, b)| (a - b).abs() < 1e-9), "{what}: dx");
+                    }
+                }
+                // An indefinite S (a negative noise variance dominating) is refused untouched.
+                let mut r_bad = r.clone();
+                r_bad[ld + 1] = -1e6;
+                let (mut pw, mut dx) = (pw0.clone(), vec![0.0; n]);
+                let (mut nz_idx, mut nz_val) = (vec![0; n], vec![0.0; n * MAX_ROWS]);
+                let blk = SmallBlock {
+                    pw: &mut pw,
+                    n,
+                    n4,
+                    h: &h,
+                    r: &r_bad,
+                    y: &y,
+                    ld,
+                    row: 1,
+                    m,
+                    dx: &mut dx,
+                    gate: None,
+                    nz_idx: &mut nz_idx,
+                    nz_val: &mut nz_val,
+                };
+                assert_eq!(blk.apply(pulp::Arch::new()), BlockOut::NotPositiveDefinite);
+                assert!(pw == pw0);
+            }
+        }
+    }
+}
