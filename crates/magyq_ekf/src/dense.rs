@@ -51,10 +51,3 @@ pub(crate) fn view_ld(s: &[f64], r: usize, c: usize, ld: usize) -> MatRef<'_, f6
     let len = if c == 0 { 0 } else { (c - 1) * ld + r };
     MatRef::from_column_major_slice_with_stride(&s[..len], r, c, ld)
 }
-
-/// Write view of an r × c column-major matrix with column stride `ld` (≥ r) at the start of `s`.
-#[inline]
-pub(crate) fn view_ld_mut(s: &mut [f64], r: usize, c: usize, ld: usize) -> MatMut<'_, f64> {
-    let len = if c == 0 { 0 } else { (c - 1) * ld + r };
-    MatMut::from_column_major_slice_with_stride_mut(&mut s[..len], r, c, ld)
-}

@@ -1,7 +1,7 @@
 //! `Ekf`: the allocation-free predict/update engine.
 
 use crate::block_kernel::BlockOut;
-use crate::dense::{all_finite, view_mut};
+use crate::dense::all_finite;
 use crate::error::{EkfError, Fail, ModelError};
 use crate::layout::StateLayout;
 use crate::model::{MeasurementModel, ProcessModel};
@@ -251,8 +251,8 @@ impl Ekf {
         self.x_alt.copy_from_slice(&self.x);
         let res = model(
             &mut self.x,
-            &mut MatWriter::new(view_mut(&mut self.f, n, n)),
-            &mut MatWriter::new(view_mut(&mut self.q, n, n)),
+            &mut MatWriter::new(&mut self.f, n, n, n),
+            &mut MatWriter::new(&mut self.q, n, n, n),
         );
         if let Err(e) = res {
             self.x.copy_from_slice(&self.x_alt);
@@ -301,8 +301,8 @@ impl Ekf {
         let applies = model(
             &self.x,
             y,
-            &mut MatWriter::new(view_mut(h, m, n)),
-            &mut MatWriter::new(view_mut(r, m, m)),
+            &mut MatWriter::new(h, m, n, m),
+            &mut MatWriter::new(r, m, m, m),
         )
         .map_err(Fail::Model)?;
         if !applies {

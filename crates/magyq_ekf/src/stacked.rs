@@ -9,7 +9,7 @@
 use std::ops::DerefMut;
 
 use crate::block_kernel::BlockOut;
-use crate::dense::{all_finite, view_ld_mut};
+use crate::dense::all_finite;
 use crate::engine::Ekf;
 use crate::error::{EkfError, Fail};
 use crate::model::MeasurementModel;
@@ -81,8 +81,8 @@ impl Ekf {
                     ctx,
                     &self.x,
                     &mut self.y[row..row + m],
-                    &mut MatWriter::new(view_ld_mut(&mut self.h[row..], m, n, l)),
-                    &mut MatWriter::new(view_ld_mut(&mut self.r[row * l + row..], m, m, l)),
+                    &mut MatWriter::new(&mut self.h[row..], m, n, l),
+                    &mut MatWriter::new(&mut self.r[row * l + row..], m, m, l),
                 )
                 .map_err(|e| Fail::Model(e).named(model.name()))?;
             if !applies {

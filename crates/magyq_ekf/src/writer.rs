@@ -1,7 +1,5 @@
 //! `MatWriter`: write access for models to one engine matrix (F, Q, H or R).
 
-use faer::MatMut;
-use faer::reborrow::ReborrowMut as _;
 use nalgebra::{Dim, Matrix, RawStorage};
 
 /// Write access to one dense matrix of the engine (F, Q, H or R), sized exactly for the call.
@@ -12,40 +10,55 @@ use nalgebra::{Dim, Matrix, RawStorage};
 /// # Panics
 /// An index or block outside the matrix panics (a programming error in the model, not bad input).
 pub struct MatWriter<'a> {
-    m: MatMut<'a, f64>,
+    /// Column-major storage: entry (i, j) at `data[j * ld + i]`.
+    data: &'a mut [f64],
+    nrows: usize,
+    ncols: usize,
+    ld: usize,
 }
 
 impl<'a> MatWriter<'a> {
-    /// Wraps a faer view (engine-internal: faer stays out of the public API).
-    pub(crate) fn new(m: MatMut<'a, f64>) -> Self {
-        Self { m }
+    /// An `nrows × ncols` column-major matrix with column stride `ld` (≥ nrows) at the start
+    /// of `data` (engine-internal).
+    pub(crate) fn new(data: &'a mut [f64], nrows: usize, ncols: usize, ld: usize) -> Self {
+        let len = if ncols == 0 { 0 } else { (ncols - 1) * ld + nrows };
+        Self { data: &mut data[..len], nrows, ncols, ld }
+    }
+
+    /// Storage index of entry (i, j); panics outside the matrix.
+    #[inline]
+    fn at(&self, i: usize, j: usize) -> usize {
+        assert!(i < self.nrows && j < self.ncols, "entry ({i}, {j}) outside {}×{}", self.nrows, self.ncols);
+        j * self.ld + i
     }
 }
 
 impl MatWriter<'_> {
     /// Number of rows.
     pub fn nrows(&self) -> usize {
-        self.m.nrows()
+        self.nrows
     }
 
     /// Number of columns.
     pub fn ncols(&self) -> usize {
-        self.m.ncols()
+        self.ncols
     }
 
     /// Entry `(i, j)`.
     pub fn get(&self, i: usize, j: usize) -> f64 {
-        self.m[(i, j)]
+        self.data[self.at(i, j)]
     }
 
     /// Sets entry `(i, j)` to `v`.
     pub fn set(&mut self, i: usize, j: usize, v: f64) {
-        self.m[(i, j)] = v;
+        let k = self.at(i, j);
+        self.data[k] = v;
     }
 
     /// Adds `v` to entry `(i, j)`.
     pub fn add(&mut self, i: usize, j: usize, v: f64) {
-        self.m[(i, j)] += v;
+        let k = self.at(i, j);
+        self.data[k] += v;
     }
 
     /// Copies `m` into the block whose top-left corner is `(r0, c0)`.
@@ -71,16 +84,22 @@ impl MatWriter<'_> {
     /// Writes `values` on the diagonal, starting at `(r0, r0)`.
     pub fn set_diagonal_block(&mut self, r0: usize, values: &[f64]) {
         for (k, &v) in values.iter().enumerate() {
-            self.m[(r0 + k, r0 + k)] = v;
+            let e = self.at(r0 + k, r0 + k);
+            self.data[e] = v;
         }
     }
 
     /// Writes `scale · I` (n × n) into the block at `(r0, c0)`; off-diagonal entries are set to 0.
     pub fn set_identity_block(&mut self, r0: usize, c0: usize, n: usize, scale: f64) {
-        let mut b = self.m.rb_mut().submatrix_mut(r0, c0, n, n);
-        b.fill(0.0);
-        for k in 0..n {
-            b[(k, k)] = scale;
+        if n == 0 {
+            return;
+        }
+        let _ = self.at(r0 + n - 1, c0 + n - 1);
+        for j in 0..n {
+            let col = (c0 + j) * self.ld + r0;
+            let dst = &mut self.data[col..col + n];
+            dst.fill(0.0);
+            dst[j] = scale;
         }
     }
 
@@ -92,19 +111,14 @@ impl MatWriter<'_> {
         op: impl Fn(&mut f64, f64),
     ) {
         let (nr, nc) = m.shape();
-        let mut b = self.m.rb_mut().submatrix_mut(r0, c0, nr, nc);
+        if nr == 0 || nc == 0 {
+            return;
+        }
+        let _ = self.at(r0 + nr - 1, c0 + nc - 1);
         for j in 0..nc {
-            match b.rb_mut().col_mut(j).try_as_col_major_mut() {
-                Some(dst) => {
-                    for (i, d) in dst.as_slice_mut().iter_mut().enumerate() {
-                        op(d, m[(i, j)]);
-                    }
-                }
-                None => {
-                    for i in 0..nr {
-                        op(&mut b[(i, j)], m[(i, j)]);
-                    }
-                }
+            let col = (c0 + j) * self.ld + r0;
+            for (i, d) in self.data[col..col + nr].iter_mut().enumerate() {
+                op(d, m[(i, j)]);
             }
         }
     }
