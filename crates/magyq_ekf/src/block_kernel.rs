@@ -15,8 +15,9 @@ const W: usize = 4;
 /// Largest block handled here.
 pub(crate) const MAX_ROWS: usize = 3;
 
-/// Largest n4 handled here.
-pub(crate) const MAX_N4: usize = 16;
+/// Largest n4 handled here (beyond it B, K and W spill from the registers and scalar rows are
+/// faster, measured with `benches/ekf.rs`).
+pub(crate) const MAX_N4: usize = 12;
 
 /// Rows `row..row + m` (m ≤ 3) of H, y and R (leading dimension `ld`), gated on `gate`.
 pub(crate) struct SmallBlock<'a> {
@@ -60,16 +61,13 @@ impl SmallBlock<'_> {
         match (self.m, self.n4 / W) {
             (1, 1) => block::<1, 1, FMA>(self),
             (1, 2) => block::<1, 2, FMA>(self),
-            (1, 3) => block::<1, 3, FMA>(self),
-            (1, 4) => block::<1, 4, FMA>(self),
+            (1, _) => block::<1, 3, FMA>(self),
             (2, 1) => block::<2, 1, FMA>(self),
             (2, 2) => block::<2, 2, FMA>(self),
-            (2, 3) => block::<2, 3, FMA>(self),
-            (2, 4) => block::<2, 4, FMA>(self),
+            (2, _) => block::<2, 3, FMA>(self),
             (3, 1) => block::<3, 1, FMA>(self),
             (3, 2) => block::<3, 2, FMA>(self),
-            (3, 3) => block::<3, 3, FMA>(self),
-            _ => block::<3, 4, FMA>(self),
+            _ => block::<3, 3, FMA>(self),
         }
     }
 }
@@ -342,7 +340,7 @@ mod tests {
             seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             ((seed >> 11) as f64) / ((1u64 << 53) as f64) - 0.5
         };
-        for n in [1usize, 3, 4, 6, 9, 11, 13, 16] {
+        for n in [1usize, 3, 4, 6, 9, 11, 12] {
             for m in 1..=MAX_ROWS {
                 let n4 = n.next_multiple_of(W);
                 let a: Vec<f64> = (0..n * n).map(|_| rnd()).collect();

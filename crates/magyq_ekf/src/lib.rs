@@ -10,11 +10,13 @@
 //! perform no heap allocation (only error values allocate). faer is used internally only; no
 //! faer type appears in the public API.
 //!
-//! Updates are applied as scalar rows (R decorrelated by its Cholesky factor when not
-//! diagonal), each in Joseph form P⁺ = P − k bᵀ − b kᵀ + s k kᵀ (b = P h, s = hᵀ P h + r), which
-//! equals (I − k hᵀ) P (I − k hᵀ)ᵀ + r k kᵀ for any gain k; P is symmetrised once per update
-//! and the block NIS is the sum of the rows' ỹ² / s. Only the non-zero columns of each row of
-//! H are touched. [`Ekf::update_stacked`] applies several measurement models at one
+//! A block of up to three rows (n ≤ 12) is updated at once in Joseph form,
+//! P⁺ = P + K Wᵀ − B Kᵀ with B = P Hᵀ, S = H B + R, K = B S⁻¹, W = K S − B (equal to
+//! (I − K H) P (I − K H)ᵀ + K R Kᵀ for any K), gated on ỹᵀ S⁻¹ ỹ before P is touched. Larger
+//! blocks are applied as scalar rows (R decorrelated by its Cholesky factor when not diagonal),
+//! each P⁺ = P − k bᵀ − b kᵀ + s k kᵀ (b = P h, s = hᵀ P h + r), with the block NIS the sum of
+//! the rows' ỹ² / s. P is symmetrised once per update; only the non-zero columns of H are
+//! touched. [`Ekf::update_stacked`] applies several measurement models at one
 //! linearisation point with per-block gating. Propagation (faer products) skips the products
 //! for diagonal rows of F (constant and Gauss–Markov states).
 

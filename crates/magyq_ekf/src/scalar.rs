@@ -70,8 +70,8 @@ impl Ekf {
     /// Applies rows `row..row + m` of y, H and R (leading dimension `ld`) to Pw and `dx` as
     /// one block, gated on `gate`. Unless the outcome is `Applied`, Pw and `dx` are unchanged.
     ///
-    /// Blocks of up to three rows (n ≤ 16) are applied at once (the NIS is known before Pw is
-    /// touched); larger ones as scalar rows from a checkpoint. Overwrites the block's rows of
+    /// Blocks of up to three rows (n ≤ 12) are applied at once (the NIS is known before Pw is
+    /// touched); larger ones (or n > 12) as scalar rows from a checkpoint. Overwrites the block's rows of
     /// y and H in the second case when R is not diagonal.
     pub(crate) fn apply_block(
         &mut self,

@@ -24,11 +24,11 @@ impl Ekf {
     /// * Each model gets its own row block (rows in model order); `NotApplicable` ones take no
     ///   rows. All are evaluated at the same prior x̂.
     /// * A block with a non-finite innovation, H or R is `Refused` and dropped; the others go on.
-    /// * Blocks are applied in model order, each as scalar Joseph-form rows
+    /// * Blocks are applied in model order, each in Joseph form
     ///   ([`Ekf::update`]'s algebra), all linearised at x̂. A block is χ² gated on its NIS given
     ///   the blocks applied before it (exactly what it would see in a sequential run of linear
-    ///   models); a gated block is undone and reported `Gated`, a block whose innovation
-    ///   covariance is not positive definite is undone and `Refused`. Reports carry the NIS.
+    ///   models); a gated block leaves x̂, P and δx as they were and is reported `Gated`, a
+    ///   block whose innovation covariance is not positive definite likewise `Refused`. Reports carry the NIS.
     /// * Then one retraction x̂ ⊕ δx.
     ///
     /// The total of all models' `dim()` must not exceed [`Ekf::max_stacked_rows`] and each
