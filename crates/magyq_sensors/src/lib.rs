@@ -22,4 +22,4 @@ pub use init::{InitError, InitSpec, StaticInitializer, StaticWindow, TimeoutPoli
 pub use norm_period::{NormPeriod, PeriodEvent};
 pub use rest::{RestDetector, RestSpec};
 pub use sample::ImuSample;
-pub use since_reading::{AccumulatedRotation, SinceReading};
+pub use since_reading::{AccumulatedRotation, SinceReading, StepRecord};

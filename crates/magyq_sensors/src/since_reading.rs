@@ -4,7 +4,7 @@
 //! (a magnetometer slower than the gyroscope, a held or dropped sample).
 
 use magyq_geometry::{GeometryError, Quat, c_matrix, identity, m_matrix, normalize, quat_mul};
-use nalgebra::{Matrix4, Vector3};
+use nalgebra::{Matrix3x4, Matrix4, Vector3};
 
 use crate::epoch::{Epoch, FieldState};
 
@@ -75,13 +75,23 @@ impl AccumulatedRotation {
     ///
     /// # Errors
     /// The corrected quaternion is zero or not finite.
+    #[inline]
     pub fn at_bias(&self, b_qw: &Quat) -> Result<Quat, GeometryError> {
-        normalize(&(self.q - self.j * b_qw + self.e))
+        // one step: J = s·I, and J b = s b exactly (the other terms of the product are zeros)
+        let jb = if self.steps == 1 { b_qw * self.j[(0, 0)] } else { self.j * b_qw };
+        normalize(&(self.q - jb + self.e))
     }
 
     /// J = −∂Q/∂b_qω (4 × 4); the MARU/AGU bias columns are −h3(Q, ·)·J (Eqs 42, 46).
     pub fn bias_jacobian(&self) -> &Matrix4<f64> {
         &self.j
+    }
+
+    /// `h`·J for a 3 × 4 `h`: the MARU/AGU bias columns −h3(Q, ·)·J (Eqs 42, 46). For one
+    /// step J = s·I and this is s·h, the product without its zero terms.
+    #[inline]
+    pub fn times_bias_jacobian(&self, h: &Matrix3x4<f64>) -> Matrix3x4<f64> {
+        if self.steps == 1 { h * self.j[(0, 0)] } else { h * self.j }
     }
 
     /// Propagation steps chained.
@@ -92,6 +102,36 @@ impl AccumulatedRotation {
     /// Time covered, s.
     pub fn elapsed_s(&self) -> f64 {
         self.elapsed_s
+    }
+}
+
+/// One propagation step as the process model recorded it in an [`Epoch`], in the form the
+/// chains take it: read once per epoch for all of them (and without borrowing the epoch, whose
+/// own `mag_since` / `acc_since` it advances).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepRecord {
+    /// q̂_ω of the step (`Epoch::increment`).
+    pub increment: Quat,
+    /// dt/Ts₀ (`Epoch::increment_bias_scale`, 1 if not given); 0 when no b_qω was subtracted.
+    pub bias_scale: f64,
+    /// b̂_qω the step subtracted (`Epoch::increment_bias`; zero if none).
+    pub bias: Quat,
+    /// β·Ts of the step (`Epoch::accel_bias_decay`).
+    pub accel_bias_decay: Option<Vector3<f64>>,
+    /// Duration of the step, s.
+    pub dt_s: f64,
+}
+
+impl StepRecord {
+    /// The step recorded in `epoch`; None when it has no increment (a chain through it breaks).
+    pub fn of(epoch: &Epoch) -> Option<Self> {
+        let increment = epoch.increment?;
+        let (bias_scale, bias) = match epoch.increment_bias {
+            Some(b) => (epoch.increment_bias_scale.unwrap_or(1.0), b),
+            None => (0.0, Quat::zeros()),
+        };
+        let accel_bias_decay = epoch.accel_bias_decay;
+        Some(Self { increment, bias_scale, bias, accel_bias_decay, dt_s: epoch.dt_s })
     }
 }
 
@@ -140,16 +180,17 @@ impl SinceReading {
     /// `increment_bias_scale`, `increment_bias`, `accel_bias_decay`, `dt_s`). Returns false
     /// when the epoch has no increment: the chain is broken.
     pub fn push_step(&mut self, epoch: &Epoch) -> bool {
-        let Some(q_w) = epoch.increment else { return false };
-        let (scale, bias) = match epoch.increment_bias {
-            Some(b) => (epoch.increment_bias_scale.unwrap_or(1.0), b),
-            None => (0.0, Quat::zeros()),
-        };
-        self.rotation.push(&q_w, scale, &bias, epoch.dt_s);
-        if let Some(d) = epoch.accel_bias_decay {
+        let Some(step) = StepRecord::of(epoch) else { return false };
+        self.push_record(&step);
+        true
+    }
+
+    /// Chains one propagation step read from an epoch ([`StepRecord::of`]).
+    pub fn push_record(&mut self, step: &StepRecord) {
+        self.rotation.push(&step.increment, step.bias_scale, &step.bias, step.dt_s);
+        if let Some(d) = step.accel_bias_decay {
             self.accel_bias_decay += d - self.accel_bias_decay.component_mul(&d);
         }
-        true
     }
 
     /// Both ends lie in one quasi-static period of the detector: in a period at t_j and now,
