@@ -267,11 +267,18 @@ impl Detector for FieldDetector {
         let Some(v_b) = self.body_vector(input) else {
             return self.state(self.period.is_open(), false);
         };
+        let (t_s, norm) = (input.sample.t_s(), v_b.norm());
+        // A sample that extends the open period needs no nav-frame vector (only the window
+        // that opens a period averages it): skip h2(q̂) v_b when it is surely finite, i.e. when
+        // 3‖q‖²‖v_b‖ is (each of its components is at most that), as the test below requires.
+        if (3.0 * q.norm_squared() * norm).is_finite() && self.period.try_extend(t_s, norm) {
+            return self.state(true, true);
+        }
         let v_n = h2(q) * v_b;
         if !v_n.iter().all(|c| c.is_finite()) {
             return self.outside();
         }
-        match self.period.push(input.sample.t_s(), v_b.norm(), &v_n) {
+        match self.period.push(t_s, norm, &v_n) {
             PeriodEvent::Opened => {
                 self.period_id += 1;
                 self.choose_reference();

@@ -112,12 +112,7 @@ impl NormPeriod {
         }
         let entry = Entry { t_s, norm, payload: *payload };
         if self.open {
-            let dev = norm - self.xi_ref;
-            let sum = self.sum_sq_dev + dev * dev;
-            let n = self.n_in_period + 1;
-            if (sum / n as f64).sqrt() < self.gamma1 && dev.abs() < self.gamma2 {
-                self.sum_sq_dev = sum;
-                self.n_in_period = n;
+            if self.try_extend(t_s, norm) {
                 return PeriodEvent::Inside;
             }
             self.reset();
@@ -153,6 +148,25 @@ impl NormPeriod {
         self.sum_sq_dev = sum_sq;
         self.n_in_period = self.len;
         PeriodEvent::Opened
+    }
+
+    /// The `Inside` case of [`NormPeriod::push`], which needs no payload: a sample that extends
+    /// the open period (Eq 34 on its deviation from ξ_ref, Eq 33 on the running sum) is added
+    /// and true returned; for any other sample (no open period, non-finite, or one that closes
+    /// the period) nothing changes and false is returned: `push` decides it.
+    pub fn try_extend(&mut self, t_s: f64, norm: f64) -> bool {
+        if !(self.open && norm.is_finite() && t_s.is_finite()) {
+            return false;
+        }
+        let dev = norm - self.xi_ref;
+        let sum = self.sum_sq_dev + dev * dev;
+        let n = self.n_in_period + 1;
+        if (sum / n as f64).sqrt() < self.gamma1 && dev.abs() < self.gamma2 {
+            self.sum_sq_dev = sum;
+            self.n_in_period = n;
+            return true;
+        }
+        false
     }
 
     fn entries(&self) -> impl Iterator<Item = &Entry> {
