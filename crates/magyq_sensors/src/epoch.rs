@@ -61,3 +61,39 @@ pub struct Epoch {
     /// The same for the accelerometer (AGU, Eqs 44–46).
     pub acc_since: Option<SinceReading>,
 }
+
+impl Epoch {
+    /// Makes this record the next epoch's, in place: its index, time step and samples; the
+    /// propagation record and the detector states cleared as in a fresh `Epoch`; the chains
+    /// `mag_since` and `acc_since` kept, for the pipeline to advance (a fresh record per epoch
+    /// copied them, some 600 B, at every sample).
+    pub fn start_next(
+        &mut self,
+        index: u64,
+        dt_s: f64,
+        sample: ImuSample,
+        previous: Option<ImuSample>,
+    ) {
+        // every field named (no `..`): a new field has to be placed here
+        let Epoch {
+            index: epoch_index,
+            dt_s: epoch_dt_s,
+            sample: epoch_sample,
+            previous: epoch_previous,
+            increment,
+            increment_bias_scale,
+            increment_bias,
+            accel_bias_before,
+            accel_bias_decay,
+            mag,
+            acc,
+            mag_since: _,
+            acc_since: _,
+        } = self;
+        (*epoch_index, *epoch_dt_s, *epoch_sample, *epoch_previous) =
+            (index, dt_s, sample, previous);
+        (*increment, *increment_bias_scale, *increment_bias) = (None, None, None);
+        (*accel_bias_before, *accel_bias_decay) = (None, None);
+        (*mag, *acc) = (FieldState::default(), FieldState::default());
+    }
+}
