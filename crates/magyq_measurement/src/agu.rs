@@ -128,7 +128,7 @@ impl MeasurementModel<Epoch> for Agu {
         h: &mut MatWriter<'_>,
         r: &mut MatWriter<'_>,
     ) -> Result<bool, ModelError> {
-        let (Some(y_now), Some(since)) = (ctx.sample.acc_b, ctx.acc_since) else {
+        let (Some(y_now), Some(since)) = (ctx.sample.acc_b, ctx.acc_since.as_ref()) else {
             return Ok(false);
         };
         if !since.same_period(&ctx.acc) || since.rotation.steps() == 0 {
@@ -141,7 +141,7 @@ impl MeasurementModel<Epoch> for Agu {
         let (innov, h_gyro, h_accel) = agu_innovation(&q_w, &y_prev, &y_now, &b, &d);
         y.copy_from_slice(innov.as_slice());
         // −h3(Q, y_a(t_j) − b̂_a)·J, J = −∂Q/∂b_qω (= (dt/Ts₀)·I for one step)
-        h.set_block(0, self.gyro_bias_dx, &(h_gyro * since.rotation.bias_jacobian()));
+        h.set_block(0, self.gyro_bias_dx, &since.rotation.times_bias_jacobian(&h_gyro));
         h.set_block(0, self.accel_bias_dx, &h_accel);
         let s = &self.spec;
         let f_prev = y_prev - b;

@@ -42,6 +42,7 @@ pub struct AttitudeSlot {
 
 impl AttitudeSlot {
     /// The attitude q̂ read from x (for `EulerZyx`: q(ê), unit).
+    #[inline]
     pub fn quat(&self, x: &[f64]) -> Quat {
         match self.param {
             AttitudeParam::EulerZyx => quat_from_euler_zyx(&euler_at(x, self.x_offset)),
@@ -52,6 +53,7 @@ impl AttitudeSlot {
     /// Writes ∂(h2(q) v)/∂(attitude error) into `h` at (row0, dx_offset): h1(q̂, v) (Eq 38)
     /// for the additive quaternion error, −h2(q̂)\[v\]× for the rotation error, and
     /// h1(q(ê), v)·∂q/∂e for Euler angles. `x` is the state `q` was read from.
+    #[inline]
     pub fn write_jacobian(
         &self,
         h: &mut MatWriter<'_>,
@@ -137,12 +139,12 @@ pub fn gyro_quat_noise_cov(
 
 /// Quaternion (4 components) at `offset` of x.
 pub(crate) fn quat_at(x: &[f64], offset: usize) -> Quat {
-    Quat::new(x[offset], x[offset + 1], x[offset + 2], x[offset + 3])
+    Quat::from_column_slice(&x[offset..offset + 4])
 }
 
 /// 3-vector at `offset` of x.
 pub(crate) fn vec3_at(x: &[f64], offset: usize) -> Vector3<f64> {
-    Vector3::new(x[offset], x[offset + 1], x[offset + 2])
+    Vector3::from_column_slice(&x[offset..offset + 3])
 }
 
 fn missing(path: &KeyPath, e: impl std::fmt::Display) -> SpecError {
@@ -232,15 +234,17 @@ pub(crate) fn write_two_epoch_r(
     gyro_noise: Option<(&Quat, &Vector3<f64>, &[f64; 3], f64)>,
     r_inflation: f64,
 ) -> Result<(), magyq_ekf::ModelError> {
-    let mut rm = Matrix3::identity() * two_sigma_sq;
-    if let Some((q_w, x, n, dt_s)) = gyro_noise {
-        if !(dt_s.is_finite() && dt_s > 0.0) {
-            return Err(magyq_ekf::ModelError::new(format!(
-                "time step {dt_s} s is not > 0 (gyro noise term of R)"
-            )));
-        }
-        rm += gyro_quat_noise_cov(q_w, x, n, dt_s);
+    let Some((q_w, x, n, dt_s)) = gyro_noise else {
+        // R is zeroed by the engine: 2σ² I3 · r_inflation is its diagonal alone
+        r.set_diagonal_block(0, &[two_sigma_sq * r_inflation; 3]);
+        return Ok(());
+    };
+    if !(dt_s.is_finite() && dt_s > 0.0) {
+        return Err(magyq_ekf::ModelError::new(format!(
+            "time step {dt_s} s is not > 0 (gyro noise term of R)"
+        )));
     }
+    let rm = Matrix3::identity() * two_sigma_sq + gyro_quat_noise_cov(q_w, x, n, dt_s);
     r.set_block(0, 0, &(rm * r_inflation));
     Ok(())
 }

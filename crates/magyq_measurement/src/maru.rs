@@ -121,7 +121,7 @@ impl MeasurementModel<Epoch> for Maru {
         h: &mut MatWriter<'_>,
         r: &mut MatWriter<'_>,
     ) -> Result<bool, ModelError> {
-        let (Some(y_now), Some(since)) = (ctx.sample.mag_b_ut, ctx.mag_since) else {
+        let (Some(y_now), Some(since)) = (ctx.sample.mag_b_ut, ctx.mag_since.as_ref()) else {
             return Ok(false);
         };
         if !since.same_period(&ctx.mag) || since.rotation.steps() == 0 {
@@ -134,7 +134,7 @@ impl MeasurementModel<Epoch> for Maru {
         let (innov, h_bias) = maru_innovation(&q_w, &y_prev, &y_now);
         y.copy_from_slice(innov.as_slice());
         // −h3(Q, y_prev)·J, J = −∂Q/∂b_qω (= (dt/Ts₀)·I for one step)
-        h.set_block(0, self.bias_dx, &(h_bias * since.rotation.bias_jacobian()));
+        h.set_block(0, self.bias_dx, &since.rotation.times_bias_jacobian(&h_bias));
         let s = &self.spec;
         let gap_s = since.rotation.elapsed_s();
         let noise =

@@ -134,12 +134,15 @@ impl MeasurementModel<Epoch> for QsfAcceleration {
         let q = self.attitude.quat(x);
         let b_a = self.accel_bias.map_or_else(Vector3::zeros, |(xo, _)| vec3_at(x, xo));
         let f = y_a - b_a;
-        y.copy_from_slice(qsf_residual(&q, &f, &f_ref).as_slice());
+        // h2(q̂) once for the residual (Eq 36) and the accel-bias columns (Eq 37)
+        let rot = h2(&q);
+        y.copy_from_slice((f_ref - rot * f).as_slice());
         self.attitude.write_jacobian(h, 0, x, &q, &f);
         if let Some((_, dxo)) = self.accel_bias {
-            h.set_block(0, dxo, &(-h2(&q)));
+            h.set_block(0, dxo, &(-rot));
         }
-        r.set_identity_block(0, 0, 3, self.r_diag);
+        // R = σ² I3 · r_inflation; R is zeroed by the engine, so only its diagonal is written
+        r.set_diagonal_block(0, &[self.r_diag; 3]);
         Ok(true)
     }
 }

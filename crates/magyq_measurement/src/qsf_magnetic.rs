@@ -125,7 +125,8 @@ impl MeasurementModel<Epoch> for QsfMagnetic {
         let q = self.attitude.quat(x);
         y.copy_from_slice(qsf_residual(&q, &y_m, &m_ref).as_slice());
         self.attitude.write_jacobian(h, 0, x, &q, &y_m);
-        r.set_identity_block(0, 0, 3, self.r_diag);
+        // R = σ² I3 · r_inflation; R is zeroed by the engine, so only its diagonal is written
+        r.set_diagonal_block(0, &[self.r_diag; 3]);
         Ok(true)
     }
 }
