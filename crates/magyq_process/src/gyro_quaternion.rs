@@ -11,7 +11,7 @@ use magyq_ekf::{BlockKind, MatWriter, ModelError, ProcessModel, StateLayout};
 use magyq_geometry::{Quat, c_matrix, gyro_quaternion, m_matrix, normalize, quat_mul};
 use magyq_sensors::Epoch;
 use magyq_spec::{KeyPath, SpecError, non_negative, non_negative_each, positive, positive_each};
-use nalgebra::{DMatrix, Matrix4, Vector3, Vector4};
+use nalgebra::{DMatrix, Matrix4, SMatrix, Vector3, Vector4};
 use serde::{Deserialize, Serialize};
 
 use crate::attitude::{AttitudeProcess, InitialConditions, ProcessModelSpec};
@@ -163,12 +163,31 @@ impl GyroQuaternionModel {
     /// The error-state transition F of Eq 32 for attitude `q`, one-step rotation `q_w` and
     /// period `dt_s`, written into `f` (11×11, zeroed).
     pub fn write_transition(&self, q: &Quat, q_w: &Quat, dt_s: f64, f: &mut MatWriter<'_>) {
-        f.set_block(0, 0, &c_matrix(q_w));
-        f.set_block(0, 4, &(-m_matrix(q)));
-        f.set_identity_block(4, 4, 4, 1.0);
-        for i in 0..3 {
-            f.set(8 + i, 8 + i, 1.0 - self.beta[i] * dt_s);
-        }
+        self.write_scaled_transition(q, q_w, dt_s, 1.0, f);
+    }
+
+    /// F of Eq 32 for a step of `k` = dt/Ts₀ nominal periods: the b_qω block is −k·M(q̂),
+    /// since the step subtracts k·b_qω (Eq 30). `f` is zeroed: only the non-zeros are written.
+    fn write_scaled_transition(
+        &self,
+        q: &Quat,
+        q_w: &Quat,
+        dt_s: f64,
+        k: f64,
+        f: &mut MatWriter<'_>,
+    ) {
+        // rows of the attitude: [C(q̂_ω) | −k M(q̂)], one block
+        let (c, m) = (c_matrix(q_w), -m_matrix(q));
+        let m = if k == 1.0 { m } else { m * k };
+        f.set_block(
+            0,
+            0,
+            &SMatrix::<f64, 4, 8>::from_fn(|i, j| if j < 4 { c[(i, j)] } else { m[(i, j - 4)] }),
+        );
+        // I4 for b_qω, (I − βTs) for b_a (Eq 28): one run of the diagonal, rows 4..11
+        let b = &self.beta;
+        let decay = [1.0 - b[0] * dt_s, 1.0 - b[1] * dt_s, 1.0 - b[2] * dt_s];
+        f.set_diagonal_block(4, &[1.0, 1.0, 1.0, 1.0, decay[0], decay[1], decay[2]]);
     }
 
     /// Discrete process noise Qd of spec §6 for attitude `q` and period `dt_s`, into `q_out`.
@@ -181,24 +200,32 @@ impl GyroQuaternionModel {
             s.gyro_noise_rad_s_sqrt_hz[1].powi(2) * dt_s / 4.0,
             s.gyro_noise_rad_s_sqrt_hz[2].powi(2) * dt_s / 4.0,
         );
+        // M Σ_qω Mᵀ = Σ_k σ_k m_k m_kᵀ over the columns m_k of M(q̂) (σ_0 = 0); each entry
+        // sums (m_ik m_jk) σ_k, so the block is exactly symmetric (P stays symmetric before
+        // the engine's own symmetrisation)
         let m = m_matrix(q);
-        let q_att: Matrix4<f64> = m * Matrix4::from_diagonal(&sigma_qw) * m.transpose();
-        // exactly symmetric, so P stays symmetric before the engine's own symmetrisation
-        q_out.set_block(0, 0, &((q_att + q_att.transpose()) * 0.5));
+        let q_att = Matrix4::from_fn(|i, j| {
+            (m[(i, 1)] * m[(j, 1)]) * sigma_qw[1]
+                + (m[(i, 2)] * m[(j, 2)]) * sigma_qw[2]
+                + (m[(i, 3)] * m[(j, 3)]) * sigma_qw[3]
+        });
+        q_out.set_block(0, 0, &q_att);
         let half_dt2 = (dt_s / 2.0).powi(2);
-        if !s.pin_scalar_bias {
+        // b_qω[0] (zero when pinned; Q is zeroed), b_qω[1..4], b_a: one run of the diagonal
+        let b0 = if s.pin_scalar_bias {
+            0.0
+        } else {
             let mean_rw2 = s.gyro_bias_rw_rad_s_sqrt_s.iter().map(|v| v * v).sum::<f64>() / 3.0;
-            q_out.set(4, 4, half_dt2 * mean_rw2 * dt_s);
-        }
-        for i in 0..3 {
-            q_out.set(5 + i, 5 + i, half_dt2 * s.gyro_bias_rw_rad_s_sqrt_s[i].powi(2) * dt_s);
-            q_out.set(8 + i, 8 + i, 2.0 * self.beta[i] * s.accel_bias_std_m_s2[i].powi(2) * dt_s);
-        }
+            half_dt2 * mean_rw2 * dt_s
+        };
+        let rw = |i: usize| half_dt2 * s.gyro_bias_rw_rad_s_sqrt_s[i].powi(2) * dt_s;
+        let gm = |i: usize| 2.0 * self.beta[i] * s.accel_bias_std_m_s2[i].powi(2) * dt_s;
+        q_out.set_diagonal_block(4, &[b0, rw(0), rw(1), rw(2), gm(0), gm(1), gm(2)]);
     }
 }
 
 fn quat_at(x: &[f64], offset: usize) -> Quat {
-    Quat::new(x[offset], x[offset + 1], x[offset + 2], x[offset + 3])
+    Quat::from_column_slice(&x[offset..offset + 4])
 }
 
 impl ProcessModel<Epoch> for GyroQuaternionModel {
@@ -231,10 +258,7 @@ impl ProcessModel<Epoch> for GyroQuaternionModel {
         self.accel_bias_before = Some(Vector3::new(x[8], x[9], x[10]));
         self.last_dt_s = dt_s;
 
-        self.write_transition(&q, &q_w, dt_s, f);
-        if k != 1.0 {
-            f.set_block(0, 4, &(-m_matrix(&q) * k));
-        }
+        self.write_scaled_transition(&q, &q_w, dt_s, k, f);
         self.write_noise(&q, dt_s, q_out);
 
         let q_next = quat_mul(&q, &q_w); // Eq 31 (normalised by the engine's retraction)
