@@ -7,7 +7,7 @@ use magyq_measurement::{BoxedMeasurement, MeasurementModelSpec};
 use magyq_process::{AttitudeProcess, InitialConditions, ProcessModelSpec};
 use magyq_sensors::{
     Detector, DetectorInput, DetectorSpec, Epoch, FieldState, ImuSample, InitSpec, SinceReading,
-    StaticInitializer,
+    StaticInitializer, StepRecord,
 };
 use magyq_spec::{KeyPath, SpecError, positive};
 use nalgebra::{DMatrix, Vector3};
@@ -138,10 +138,17 @@ impl UpdateCounts {
     }
 }
 
-/// The last reading of one field sensor, chained forward for MARU/AGU, with its counters.
+/// The counters of one field sensor's previous reading, chained forward for MARU/AGU.
+///
+/// The chain itself lives in the pipeline's epoch record (`Epoch::mag_since` / `acc_since`,
+/// the `chain` argument below) and is advanced there in place; only a chain too old for the
+/// updates is parked here.
 #[derive(Debug, Clone, Copy, Default)]
 struct GapTracker {
-    since: Option<SinceReading>,
+    /// A chain older than `max_gap_s`, moved out of the epoch record so that the updates do
+    /// not see it; it still counts `too_long` until the next reading restarts the chain (its
+    /// age only grows).
+    stale: Option<SinceReading>,
     /// Epochs whose previous reading (same period) was more than one step back and was used.
     bridged: u64,
     /// Epochs whose previous reading (same period) was older than `max_gap_s`.
@@ -150,40 +157,58 @@ struct GapTracker {
 
 impl GapTracker {
     /// Chains the epoch's propagation; a step without increment breaks the chain.
-    fn step(&mut self, epoch: &Epoch) {
-        if self.since.as_mut().is_some_and(|s| !s.push_step(epoch)) {
-            self.since = None;
+    fn step(&mut self, chain: &mut Option<SinceReading>, step: Option<&StepRecord>) {
+        for c in [chain, &mut self.stale] {
+            match (c.as_mut(), step) {
+                (Some(since), Some(step)) => since.push_record(step),
+                (Some(_), None) => *c = None,
+                (None, _) => {}
+            }
         }
     }
 
-    /// What the epoch's updates may use, after the max-gap policy (counted).
+    /// Applies the max-gap policy (counted) to what the epoch's updates may use: a chain
+    /// older than `max_gap_s` leaves the epoch record.
     fn offer(
         &mut self,
+        chain: &mut Option<SinceReading>,
         has_reading: bool,
         now: &FieldState,
         max_gap_s: f64,
-    ) -> Option<SinceReading> {
-        let since = self.since?;
+    ) {
+        if let Some(stale) = &self.stale {
+            self.too_long += u64::from(has_reading && stale.same_period(now));
+            return;
+        }
+        let Some(since) = chain.as_ref() else { return };
         let relevant = has_reading && since.same_period(now);
         if since.rotation.elapsed_s() > max_gap_s {
             self.too_long += u64::from(relevant);
-            return None;
+            self.stale = chain.take();
+            return;
         }
         self.bridged += u64::from(relevant && since.rotation.steps() > 1);
-        Some(since)
     }
 
     /// Restarts at this epoch's reading, if it has one (after the epoch's updates).
     fn restart(
         &mut self,
+        chain: &mut Option<SinceReading>,
         reading: Option<Vector3<f64>>,
         t_ns: i64,
         state: &FieldState,
         b_a: Vector3<f64>,
     ) {
         if let Some(r) = reading {
-            self.since = Some(SinceReading::new(r, t_ns, state, b_a));
+            *chain = Some(SinceReading::new(r, t_ns, state, b_a));
+            self.stale = None;
         }
+    }
+
+    /// Forgets the chain (at initialisation).
+    fn forget(&mut self, chain: &mut Option<SinceReading>) {
+        *chain = None;
+        self.stale = None;
     }
 }
 
@@ -209,6 +234,9 @@ pub struct EkfFilter {
     acc_state: FieldState,
     mag_gap: GapTracker,
     acc_gap: GapTracker,
+    /// The epoch record, reused from one sample to the next ([`Epoch::start_next`]): the
+    /// chains since the last field readings are advanced in it in place.
+    epoch: Epoch,
     max_gap_s: f64,
     accel_bias_offset: Option<usize>,
     diag_names: Vec<String>,
@@ -296,6 +324,7 @@ impl EkfFilter {
             acc_state: FieldState::default(),
             mag_gap: GapTracker::default(),
             acc_gap: GapTracker::default(),
+            epoch: Epoch::default(),
             max_gap_s: spec.detectors.max_gap_s,
             accel_bias_offset,
             diag_names,
@@ -314,16 +343,6 @@ impl EkfFilter {
 
     fn q(&self) -> Quat {
         self.process.q_nav_from_body(self.ekf.x())
-    }
-
-    fn accel_bias(&self) -> Vector3<f64> {
-        match self.accel_bias_offset {
-            Some(o) => {
-                let x = self.ekf.x();
-                Vector3::new(x[o], x[o + 1], x[o + 2])
-            }
-            None => Vector3::zeros(),
-        }
     }
 
     fn initialise(&mut self, index: u64, dt_s: f64, sample: &ImuSample) -> Result<(), FilterError> {
@@ -347,21 +366,24 @@ impl EkfFilter {
             }
         }
         self.initialised_at = Some(index);
-        self.mag_gap.since = None;
-        self.acc_gap.since = None;
+        self.mag_gap.forget(&mut self.epoch.mag_since);
+        self.acc_gap.forget(&mut self.epoch.acc_since);
         Ok(())
     }
 
-    fn run_epoch(&mut self, epoch: &mut Epoch) -> Result<(), FilterError> {
+    /// One epoch on the record `self.epoch` (already started for this sample).
+    fn run_epoch(&mut self) -> Result<(), FilterError> {
+        let epoch = &mut self.epoch;
         let index = epoch.index;
         self.ekf
             .predict(self.process.as_mut(), &*epoch)
             .map_err(|e| FilterError::Numerical { index, reason: format!("propagation: {e}") })?;
         self.process.record(epoch);
-        self.mag_gap.step(epoch);
-        self.acc_gap.step(epoch);
-        let q = self.q();
-        let b_a = self.accel_bias();
+        let step = StepRecord::of(epoch);
+        self.mag_gap.step(&mut epoch.mag_since, step.as_ref());
+        self.acc_gap.step(&mut epoch.acc_since, step.as_ref());
+        let q = self.process.q_nav_from_body(self.ekf.x());
+        let b_a = accel_bias(self.ekf.x(), self.accel_bias_offset);
         let input =
             DetectorInput { sample: &epoch.sample, q_nav_from_body: Some(&q), acc_bias_b: &b_a };
         if let Some(d) = self.mag_detector.as_mut() {
@@ -372,17 +394,18 @@ impl EkfFilter {
         }
         epoch.mag = self.mag_state;
         epoch.acc = self.acc_state;
-        let s = epoch.sample;
-        epoch.mag_since = self.mag_gap.offer(s.mag_b_ut.is_some(), &epoch.mag, self.max_gap_s);
-        epoch.acc_since = self.acc_gap.offer(s.acc_b.is_some(), &epoch.acc, self.max_gap_s);
+        let (mag, acc, t_ns) = (epoch.sample.mag_b_ut, epoch.sample.acc_b, epoch.sample.t_ns);
+        let max_gap_s = self.max_gap_s;
+        self.mag_gap.offer(&mut epoch.mag_since, mag.is_some(), &epoch.mag, max_gap_s);
+        self.acc_gap.offer(&mut epoch.acc_since, acc.is_some(), &epoch.acc, max_gap_s);
         if self.stack_updates {
-            self.stacked_updates(epoch)?;
+            stacked_updates(&mut self.ekf, &mut self.models, epoch, &mut self.reports)?;
         } else {
-            self.sequential_updates(epoch)?;
+            sequential_updates(&mut self.ekf, &mut self.models, epoch, &mut self.reports)?;
         }
-        let b_a = self.accel_bias();
-        self.mag_gap.restart(s.mag_b_ut, s.t_ns, &self.mag_state, b_a);
-        self.acc_gap.restart(s.acc_b, s.t_ns, &self.acc_state, b_a);
+        let b_a = accel_bias(self.ekf.x(), self.accel_bias_offset);
+        self.mag_gap.restart(&mut epoch.mag_since, mag, t_ns, &self.mag_state, b_a);
+        self.acc_gap.restart(&mut epoch.acc_since, acc, t_ns, &self.acc_state, b_a);
         let d = self.diag_upd;
         for (i, (c, r)) in self.counts.iter_mut().zip(&self.reports).enumerate() {
             self.diag[d + 2 * i] = c.record(r.outcome);
@@ -390,33 +413,6 @@ impl EkfFilter {
             self.diag[d + 2 * i + 1] = if refused { f64::NAN } else { r.nis };
         }
         Ok(())
-    }
-
-    /// The updates one after the other, each at the state left by the previous one.
-    fn sequential_updates(&mut self, epoch: &Epoch) -> Result<(), FilterError> {
-        for (model, report) in self.models.iter_mut().zip(self.reports.iter_mut()) {
-            let dim = model.dim();
-            *report = match self.ekf.update(model.as_mut(), epoch) {
-                Ok(r) => r,
-                Err(e) => match refusal(e) {
-                    Ok(outcome) => UpdateReport { outcome, nis: f64::NAN, dim },
-                    Err(e) => return Err(fatal(epoch.index, model.name(), &e)),
-                },
-            };
-        }
-        Ok(())
-    }
-
-    /// All applicable updates as one stacked update at the predicted state (spec §10.2).
-    fn stacked_updates(&mut self, epoch: &Epoch) -> Result<(), FilterError> {
-        match self.ekf.update_stacked(&mut self.models, epoch, &mut self.reports) {
-            // A failed joint step has already reported its blocks as refused.
-            Ok(()) => Ok(()),
-            Err(e) => match refusal(e) {
-                Ok(_) => Ok(()),
-                Err(e) => Err(fatal(epoch.index, "stacked", &e)),
-            },
-        }
     }
 
     fn write_diagnostics(&mut self) {
@@ -459,8 +455,8 @@ impl Filter for EkfFilter {
         if self.initialised_at.is_none() {
             self.initialise(index, dt_s, &sample)?;
         } else {
-            let mut epoch = Epoch { index, dt_s, sample, previous, ..Epoch::default() };
-            self.run_epoch(&mut epoch)?;
+            self.epoch.start_next(index, dt_s, sample, previous);
+            self.run_epoch()?;
         }
         self.write_diagnostics();
         let q = self.initialised_at.map(|_| self.q());
@@ -488,6 +484,51 @@ impl Filter for EkfFilter {
             counters.push((format!("update.{i}.{n}.refused"), c.refused));
         }
         RunSummary { samples: self.clock.count(), initialised_at: self.initialised_at, counters }
+    }
+}
+
+/// b̂_a read from x at `offset` (zero when the layout has no accelerometer bias).
+fn accel_bias(x: &[f64], offset: Option<usize>) -> Vector3<f64> {
+    match offset {
+        Some(o) => Vector3::from_column_slice(&x[o..o + 3]),
+        None => Vector3::zeros(),
+    }
+}
+
+/// The updates one after the other, each at the state left by the previous one.
+fn sequential_updates(
+    ekf: &mut Ekf,
+    models: &mut [BoxedMeasurement],
+    epoch: &Epoch,
+    reports: &mut [UpdateReport],
+) -> Result<(), FilterError> {
+    for (model, report) in models.iter_mut().zip(reports.iter_mut()) {
+        let dim = model.dim();
+        *report = match ekf.update(model.as_mut(), epoch) {
+            Ok(r) => r,
+            Err(e) => match refusal(e) {
+                Ok(outcome) => UpdateReport { outcome, nis: f64::NAN, dim },
+                Err(e) => return Err(fatal(epoch.index, model.name(), &e)),
+            },
+        };
+    }
+    Ok(())
+}
+
+/// All applicable updates as one stacked update at the predicted state (spec §10.2).
+fn stacked_updates(
+    ekf: &mut Ekf,
+    models: &mut [BoxedMeasurement],
+    epoch: &Epoch,
+    reports: &mut [UpdateReport],
+) -> Result<(), FilterError> {
+    match ekf.update_stacked(models, epoch, reports) {
+        // A failed joint step has already reported its blocks as refused.
+        Ok(()) => Ok(()),
+        Err(e) => match refusal(e) {
+            Ok(_) => Ok(()),
+            Err(e) => Err(fatal(epoch.index, "stacked", &e)),
+        },
     }
 }
 
