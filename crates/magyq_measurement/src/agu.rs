@@ -22,6 +22,7 @@ use crate::spec::{BoxedMeasurement, MeasurementModelSpec};
 ///
 /// Both are exact derivatives w.r.t. δb_qω (q_ω = q̂_ω − δb_qω) and δb_a(t−1) when
 /// y_a(t) = h2(q̄_ω)(y_a(t−1) − b_a(t−1)) + (I − diag(d)) b_a(t−1) (Eq 28).
+#[inline]
 pub fn agu_innovation(
     q_w: &Quat,
     y_prev: &Vector3<f64>,

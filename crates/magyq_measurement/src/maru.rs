@@ -20,6 +20,7 @@ use crate::spec::{BoxedMeasurement, MeasurementModelSpec};
 ///
 /// H is the exact derivative of y w.r.t. δb_qω when the true one-step rotation is
 /// q_ω = q̂_ω − δb_qω (Eq 20, δq_ω = −δb_qω), at any (also unnormalised) q̂_ω.
+#[inline]
 pub fn maru_innovation(
     q_w: &Quat,
     y_prev: &Vector3<f64>,

@@ -201,14 +201,18 @@ impl GyroQuaternionModel {
             s.gyro_noise_rad_s_sqrt_hz[2].powi(2) * dt_s / 4.0,
         );
         // M Σ_qω Mᵀ = Σ_k σ_k m_k m_kᵀ over the columns m_k of M(q̂) (σ_0 = 0); each entry
-        // sums (m_ik m_jk) σ_k, so the block is exactly symmetric (P stays symmetric before
-        // the engine's own symmetrisation)
+        // sums (m_ik m_jk) σ_k (for i ≤ j, mirrored), so the block is exactly symmetric (P
+        // stays symmetric before the engine's own symmetrisation)
         let m = m_matrix(q);
-        let q_att = Matrix4::from_fn(|i, j| {
-            (m[(i, 1)] * m[(j, 1)]) * sigma_qw[1]
-                + (m[(i, 2)] * m[(j, 2)]) * sigma_qw[2]
-                + (m[(i, 3)] * m[(j, 3)]) * sigma_qw[3]
-        });
+        let mut q_att = Matrix4::zeros();
+        for i in 0..4 {
+            for j in i..4 {
+                let v = (m[(i, 1)] * m[(j, 1)]) * sigma_qw[1]
+                    + (m[(i, 2)] * m[(j, 2)]) * sigma_qw[2]
+                    + (m[(i, 3)] * m[(j, 3)]) * sigma_qw[3];
+                (q_att[(i, j)], q_att[(j, i)]) = (v, v);
+            }
+        }
         q_out.set_block(0, 0, &q_att);
         let half_dt2 = (dt_s / 2.0).powi(2);
         // b_qω[0] (zero when pinned; Q is zeroed), b_qω[1..4], b_a: one run of the diagonal
