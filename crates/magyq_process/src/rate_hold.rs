@@ -39,7 +39,7 @@ impl RateHold {
     /// No gyroscope reading has been seen yet.
     pub fn rate(&mut self, ctx: &Epoch) -> Result<Vector3<f64>, ModelError> {
         let reading = match self.which {
-            GyroSample::Previous => ctx.previous.and_then(|p| p.gyro_b),
+            GyroSample::Previous => ctx.previous.as_ref().and_then(|p| p.gyro_b),
             GyroSample::Current => ctx.sample.gyro_b,
         };
         match (reading, self.last) {

@@ -26,7 +26,9 @@ pub struct FieldState {
 /// The pipeline fills it in this order: samples, then the process model's propagation record
 /// (`increment`, `increment_bias`, `accel_bias_before`, …), then the detector states, then the
 /// chains since the last magnetometer and accelerometer readings (`mag_since`, `acc_since`),
-/// then the updates run.
+/// then the updates run. The pipeline reuses one record from epoch to epoch
+/// ([`Epoch::start_next`]): until the chains are advanced (after the propagation), `mag_since`
+/// and `acc_since` still hold the previous epoch's; process models do not read them.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Epoch {
     /// Index of the sample in the input, from 0.
