@@ -22,6 +22,7 @@ use crate::spec::{BoxedMeasurement, MeasurementModelSpec};
 ///
 /// Both are exact derivatives w.r.t. δb_qω (q_ω = q̂_ω − δb_qω) and δb_a(t−1) when
 /// y_a(t) = h2(q̄_ω)(y_a(t−1) − b_a(t−1)) + (I − diag(d)) b_a(t−1) (Eq 28).
+#[inline]
 pub fn agu_innovation(
     q_w: &Quat,
     y_prev: &Vector3<f64>,
@@ -128,7 +129,7 @@ impl MeasurementModel<Epoch> for Agu {
         h: &mut MatWriter<'_>,
         r: &mut MatWriter<'_>,
     ) -> Result<bool, ModelError> {
-        let (Some(y_now), Some(since)) = (ctx.sample.acc_b, ctx.acc_since) else {
+        let (Some(y_now), Some(since)) = (ctx.sample.acc_b, ctx.acc_since.as_ref()) else {
             return Ok(false);
         };
         if !since.same_period(&ctx.acc) || since.rotation.steps() == 0 {
@@ -141,7 +142,7 @@ impl MeasurementModel<Epoch> for Agu {
         let (innov, h_gyro, h_accel) = agu_innovation(&q_w, &y_prev, &y_now, &b, &d);
         y.copy_from_slice(innov.as_slice());
         // −h3(Q, y_a(t_j) − b̂_a)·J, J = −∂Q/∂b_qω (= (dt/Ts₀)·I for one step)
-        h.set_block(0, self.gyro_bias_dx, &(h_gyro * since.rotation.bias_jacobian()));
+        h.set_block(0, self.gyro_bias_dx, &since.rotation.times_bias_jacobian(&h_gyro));
         h.set_block(0, self.accel_bias_dx, &h_accel);
         let s = &self.spec;
         let f_prev = y_prev - b;

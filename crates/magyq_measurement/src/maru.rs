@@ -20,6 +20,7 @@ use crate::spec::{BoxedMeasurement, MeasurementModelSpec};
 ///
 /// H is the exact derivative of y w.r.t. δb_qω when the true one-step rotation is
 /// q_ω = q̂_ω − δb_qω (Eq 20, δq_ω = −δb_qω), at any (also unnormalised) q̂_ω.
+#[inline]
 pub fn maru_innovation(
     q_w: &Quat,
     y_prev: &Vector3<f64>,
@@ -121,7 +122,7 @@ impl MeasurementModel<Epoch> for Maru {
         h: &mut MatWriter<'_>,
         r: &mut MatWriter<'_>,
     ) -> Result<bool, ModelError> {
-        let (Some(y_now), Some(since)) = (ctx.sample.mag_b_ut, ctx.mag_since) else {
+        let (Some(y_now), Some(since)) = (ctx.sample.mag_b_ut, ctx.mag_since.as_ref()) else {
             return Ok(false);
         };
         if !since.same_period(&ctx.mag) || since.rotation.steps() == 0 {
@@ -134,7 +135,7 @@ impl MeasurementModel<Epoch> for Maru {
         let (innov, h_bias) = maru_innovation(&q_w, &y_prev, &y_now);
         y.copy_from_slice(innov.as_slice());
         // −h3(Q, y_prev)·J, J = −∂Q/∂b_qω (= (dt/Ts₀)·I for one step)
-        h.set_block(0, self.bias_dx, &(h_bias * since.rotation.bias_jacobian()));
+        h.set_block(0, self.bias_dx, &since.rotation.times_bias_jacobian(&h_bias));
         let s = &self.spec;
         let gap_s = since.rotation.elapsed_s();
         let noise =

@@ -26,7 +26,9 @@ pub struct FieldState {
 /// The pipeline fills it in this order: samples, then the process model's propagation record
 /// (`increment`, `increment_bias`, `accel_bias_before`, …), then the detector states, then the
 /// chains since the last magnetometer and accelerometer readings (`mag_since`, `acc_since`),
-/// then the updates run.
+/// then the updates run. The pipeline reuses one record from epoch to epoch
+/// ([`Epoch::start_next`]): until the chains are advanced (after the propagation), `mag_since`
+/// and `acc_since` still hold the previous epoch's; process models do not read them.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Epoch {
     /// Index of the sample in the input, from 0.
@@ -60,4 +62,40 @@ pub struct Epoch {
     pub mag_since: Option<SinceReading>,
     /// The same for the accelerometer (AGU, Eqs 44–46).
     pub acc_since: Option<SinceReading>,
+}
+
+impl Epoch {
+    /// Makes this record the next epoch's, in place: its index, time step and samples; the
+    /// propagation record and the detector states cleared as in a fresh `Epoch`; the chains
+    /// `mag_since` and `acc_since` kept, for the pipeline to advance (a fresh record per epoch
+    /// copied them, some 600 B, at every sample).
+    pub fn start_next(
+        &mut self,
+        index: u64,
+        dt_s: f64,
+        sample: ImuSample,
+        previous: Option<ImuSample>,
+    ) {
+        // every field named (no `..`): a new field has to be placed here
+        let Epoch {
+            index: epoch_index,
+            dt_s: epoch_dt_s,
+            sample: epoch_sample,
+            previous: epoch_previous,
+            increment,
+            increment_bias_scale,
+            increment_bias,
+            accel_bias_before,
+            accel_bias_decay,
+            mag,
+            acc,
+            mag_since: _,
+            acc_since: _,
+        } = self;
+        (*epoch_index, *epoch_dt_s, *epoch_sample, *epoch_previous) =
+            (index, dt_s, sample, previous);
+        (*increment, *increment_bias_scale, *increment_bias) = (None, None, None);
+        (*accel_bias_before, *accel_bias_decay) = (None, None);
+        (*mag, *acc) = (FieldState::default(), FieldState::default());
+    }
 }
