@@ -312,7 +312,10 @@ impl Ekf {
                 dim: m,
             });
         }
-        if let Some(what) = non_finite_block(&self.y, &self.h, &self.r, n, m, 0, m) {
+        // One cheap check of everything; only on failure find the culprit.
+        if !(all_finite(&self.y[..m]) && all_finite(&self.h[..m * n]) && all_finite(&self.r[..m * m]))
+            && let Some(what) = non_finite_block(&self.y, &self.h, &self.r, n, m, 0, m)
+        {
             return Err(Fail::NonFiniteInput(what));
         }
         self.load_working();

@@ -12,7 +12,7 @@
 //! rounding in k). P is symmetrised once per update. Only the non-zero entries of h enter b
 //! (the attitude updates touch few state columns).
 
-use crate::dense::all_finite;
+use crate::dense::{all_finite, nonfinite_bit};
 use crate::engine::Ekf;
 use crate::error::Fail;
 use crate::block_kernel::{BlockOut, MAX_N4, MAX_ROWS, SmallBlock};
@@ -46,8 +46,13 @@ impl Ekf {
     pub(crate) fn load_working(&mut self) {
         let (n, n4) = (self.n, self.n4);
         for (w, p) in self.pw.chunks_exact_mut(n4).zip(self.p.chunks_exact(n)) {
-            w[..n].copy_from_slice(p);
-            w[n..].fill(0.0);
+            let (head, pad) = w.split_at_mut(n);
+            for (d, &v) in head.iter_mut().zip(p) {
+                *d = v;
+            }
+            for d in pad {
+                *d = 0.0;
+            }
         }
     }
 
@@ -55,16 +60,20 @@ impl Ekf {
     pub(crate) fn store_working(&mut self) -> bool {
         let (n, n4) = (self.n, self.n4);
         let (p, w) = (&mut self.p_new[..n * n], &self.pw[..n4 * n]);
-        for (j, wj) in w.chunks_exact(n4).enumerate() {
-            p[j * n + j] = wj[j];
-            for (i, wi) in w.chunks_exact(n4).enumerate().skip(j + 1) {
-                let v = 0.5 * (wj[i] + wi[j]);
+        let mut acc = 0u64;
+        for j in 0..n {
+            let d = w[j * n4 + j];
+            p[j * n + j] = d;
+            acc |= nonfinite_bit(d);
+            for i in j + 1..n {
+                let v = 0.5 * (w[j * n4 + i] + w[i * n4 + j]);
                 p[j * n + i] = v;
                 p[i * n + j] = v;
+                acc |= nonfinite_bit(v);
             }
         }
         // Every entry of Pw reached P (the diagonal as is, the rest in a mean).
-        all_finite(w)
+        acc >> 63 == 0
     }
 
     /// Applies rows `row..row + m` of y, H and R (leading dimension `ld`) to Pw and `dx` as
