@@ -173,8 +173,9 @@ fn block<const M: usize, const C: usize, const FMA: bool>(blk: SmallBlock<'_>) -
             }
         }
     }
-    let flat: [[f64; 4 * W]; M] =
-        std::array::from_fn(|i| std::array::from_fn(|e| if e < W * C { b[i][e / W][e % W] } else { 0.0 }));
+    let flat: [[f64; 4 * W]; M] = std::array::from_fn(|i| {
+        std::array::from_fn(|e| if e < W * C { b[i][e / W][e % W] } else { 0.0 })
+    });
 
     // S = H B + R (upper triangle, mirrored; R enters as ½(R + Rᵀ)) and ỹ = y − H δx.
     let mut s = [[0.0; M]; M];
@@ -248,10 +249,12 @@ fn block<const M: usize, const C: usize, const FMA: bool>(blk: SmallBlock<'_>) -
         }
         *d = v;
     }
-    let kf: [[f64; 4 * W]; M] =
-        std::array::from_fn(|i| std::array::from_fn(|e| if e < W * C { k[i][e / W][e % W] } else { 0.0 }));
-    let wf: [[f64; 4 * W]; M] =
-        std::array::from_fn(|i| std::array::from_fn(|e| if e < W * C { w[i][e / W][e % W] } else { 0.0 }));
+    let kf: [[f64; 4 * W]; M] = std::array::from_fn(|i| {
+        std::array::from_fn(|e| if e < W * C { k[i][e / W][e % W] } else { 0.0 })
+    });
+    let wf: [[f64; 4 * W]; M] = std::array::from_fn(|i| {
+        std::array::from_fn(|e| if e < W * C { w[i][e / W][e % W] } else { 0.0 })
+    });
     // Pw += K Wᵀ − B Kᵀ, column by column, in passes of `per` rows (k and b of a pass stay in
     // registers: 2 · per · C ≤ 12 of the 16 vector registers).
     let per = (6 / C).clamp(1, M);
@@ -265,7 +268,8 @@ fn block<const M: usize, const C: usize, const FMA: bool>(blk: SmallBlock<'_>) -
                 let (wl, kl) = (wf[i][l], kf[i][l]);
                 for c in 0..C {
                     for t in 0..W {
-                        acc[c][t] = madd::<FMA>(k[i][c][t], wl, madd::<FMA>(-b[i][c][t], kl, acc[c][t]));
+                        acc[c][t] =
+                            madd::<FMA>(k[i][c][t], wl, madd::<FMA>(-b[i][c][t], kl, acc[c][t]));
                     }
                 }
             }
@@ -281,16 +285,31 @@ mod tests {
     use super::*;
 
     /// Dense textbook Joseph update of one block: K = P Hᵀ S⁻¹, P ← (I − K H) P (I − K H)ᵀ + K R Kᵀ.
-    fn reference(p: &[f64], n: usize, h: &[Vec<f64>], r: &[Vec<f64>], y: &[f64]) -> (Vec<f64>, Vec<f64>, f64) {
+    fn reference(
+        p: &[f64],
+        n: usize,
+        h: &[Vec<f64>],
+        r: &[Vec<f64>],
+        y: &[f64],
+    ) -> (Vec<f64>, Vec<f64>, f64) {
         let m = h.len();
         let pm = |i: usize, j: usize| p[j * n + i];
-        let b: Vec<Vec<f64>> = (0..m).map(|a| (0..n).map(|i| (0..n).map(|j| pm(i, j) * h[a][j]).sum()).collect()).collect();
+        let b: Vec<Vec<f64>> = (0..m)
+            .map(|a| (0..n).map(|i| (0..n).map(|j| pm(i, j) * h[a][j]).sum()).collect())
+            .collect();
         let s: Vec<Vec<f64>> = (0..m)
-            .map(|a| (0..m).map(|c| r[a][c] + (0..n).map(|j| h[a][j] * b[c][j]).sum::<f64>()).collect())
+            .map(|a| {
+                (0..m).map(|c| r[a][c] + (0..n).map(|j| h[a][j] * b[c][j]).sum::<f64>()).collect()
+            })
             .collect();
         // S⁻¹ by Gauss–Jordan.
-        let mut aug: Vec<Vec<f64>> =
-            (0..m).map(|a| (0..2 * m).map(|c| if c < m { s[a][c] } else { f64::from(u8::from(c - m == a)) }).collect()).collect();
+        let mut aug: Vec<Vec<f64>> = (0..m)
+            .map(|a| {
+                (0..2 * m)
+                    .map(|c| if c < m { s[a][c] } else { f64::from(u8::from(c - m == a)) })
+                    .collect()
+            })
+            .collect();
         for c in 0..m {
             let piv = aug[c][c];
             for v in aug[c].iter_mut() {
@@ -307,8 +326,12 @@ mod tests {
             }
         }
         let si = |a: usize, c: usize| aug[a][m + c];
-        let k: Vec<Vec<f64>> = (0..n).map(|i| (0..m).map(|c| (0..m).map(|a| b[a][i] * si(a, c)).sum()).collect()).collect();
-        let ikh = |i: usize, j: usize| f64::from(u8::from(i == j)) - (0..m).map(|c| k[i][c] * h[c][j]).sum::<f64>();
+        let k: Vec<Vec<f64>> = (0..n)
+            .map(|i| (0..m).map(|c| (0..m).map(|a| b[a][i] * si(a, c)).sum()).collect())
+            .collect();
+        let ikh = |i: usize, j: usize| {
+            f64::from(u8::from(i == j)) - (0..m).map(|c| k[i][c] * h[c][j]).sum::<f64>()
+        };
         let mut out = vec![0.0; n * n];
         for i in 0..n {
             for j in 0..n {
@@ -347,15 +370,26 @@ mod tests {
                 let p: Vec<f64> = (0..n * n)
                     .map(|e| {
                         let (i, j) = (e % n, e / n);
-                        (0..n).map(|t| a[t * n + i] * a[t * n + j]).sum::<f64>() + f64::from(u8::from(i == j))
+                        (0..n).map(|t| a[t * n + i] * a[t * n + j]).sum::<f64>()
+                            + f64::from(u8::from(i == j))
                     })
                     .collect();
-                let hs: Vec<Vec<f64>> =
-                    (0..m).map(|i| (0..n).map(|j| if (i + 2 * j) % 3 == 2 { 0.0 } else { rnd() }).collect()).collect();
+                let hs: Vec<Vec<f64>> = (0..m)
+                    .map(|i| {
+                        (0..n).map(|j| if (i + 2 * j) % 3 == 2 { 0.0 } else { rnd() }).collect()
+                    })
+                    .collect();
                 // A correlated R = L Lᵀ + 0.1 I.
                 let l: Vec<f64> = (0..m * m).map(|_| rnd()).collect();
                 let rs: Vec<Vec<f64>> = (0..m)
-                    .map(|i| (0..m).map(|j| (0..m).map(|t| l[t * m + i] * l[t * m + j]).sum::<f64>() + 0.1 * f64::from(u8::from(i == j))).collect())
+                    .map(|i| {
+                        (0..m)
+                            .map(|j| {
+                                (0..m).map(|t| l[t * m + i] * l[t * m + j]).sum::<f64>()
+                                    + 0.1 * f64::from(u8::from(i == j))
+                            })
+                            .collect()
+                    })
                     .collect();
                 let ys: Vec<f64> = (0..m).map(|_| rnd()).collect();
                 let (p_ref, dx_ref, nis_ref) = reference(&p, n, &hs, &rs, &ys);
@@ -403,19 +437,34 @@ mod tests {
                         };
                         let what = format!("n {n} m {m} variant {variant} gate {gate:?}");
                         if gate.is_some() {
-                            assert!(matches!(out, BlockOut::Gated(v) if (v - nis_ref).abs() < 1e-9), "{what}");
+                            assert!(
+                                matches!(out, BlockOut::Gated(v) if (v - nis_ref).abs() < 1e-9),
+                                "{what}"
+                            );
                             assert!(pw == pw0 && dx.iter().all(|&d| d == 0.0), "{what}");
                             continue;
                         }
-                        assert!(matches!(out, BlockOut::Applied(v) if (v - nis_ref).abs() < 1e-9), "{what}");
+                        assert!(
+                            matches!(out, BlockOut::Applied(v) if (v - nis_ref).abs() < 1e-9),
+                            "{what}"
+                        );
                         for j in 0..n {
                             for i in 0..n {
                                 let sym = 0.5 * (pw[j * n4 + i] + pw[i * n4 + j]);
-                                assert!((sym - p_ref[j * n + i]).abs() < 1e-9, "{what}: P({i}, {j})");
+                                assert!(
+                                    (sym - p_ref[j * n + i]).abs() < 1e-9,
+                                    "{what}: P({i}, {j})"
+                                );
                             }
-                            assert!(pw[j * n4 + n..(j + 1) * n4].iter().all(|&v| v == 0.0), "{what}: padding");
+                            assert!(
+                                pw[j * n4 + n..(j + 1) * n4].iter().all(|&v| v == 0.0),
+                                "{what}: padding"
+                            );
                         }
-                        assert!(dx.iter().zip(&dx_ref).all(|(a, b)| (a - b).abs() < 1e-9), "{what}: dx");
+                        assert!(
+                            dx.iter().zip(&dx_ref).all(|(a, b)| (a - b).abs() < 1e-9),
+                            "{what}: dx"
+                        );
                     }
                 }
                 // An indefinite S (a negative noise variance dominating) is refused untouched.

@@ -298,13 +298,9 @@ impl Ekf {
         y.fill(0.0);
         h.fill(0.0);
         r.fill(0.0);
-        let applies = model(
-            &self.x,
-            y,
-            &mut MatWriter::new(h, m, n, m),
-            &mut MatWriter::new(r, m, m, m),
-        )
-        .map_err(Fail::Model)?;
+        let applies =
+            model(&self.x, y, &mut MatWriter::new(h, m, n, m), &mut MatWriter::new(r, m, m, m))
+                .map_err(Fail::Model)?;
         if !applies {
             return Ok(UpdateReport {
                 outcome: UpdateOutcome::NotApplicable,
@@ -313,7 +309,9 @@ impl Ekf {
             });
         }
         // One cheap check of everything; only on failure find the culprit.
-        if !(all_finite(&self.y[..m]) && all_finite(&self.h[..m * n]) && all_finite(&self.r[..m * m]))
+        if !(all_finite(&self.y[..m])
+            && all_finite(&self.h[..m * n])
+            && all_finite(&self.r[..m * m]))
             && let Some(what) = non_finite_block(&self.y, &self.h, &self.r, n, m, 0, m)
         {
             return Err(Fail::NonFiniteInput(what));

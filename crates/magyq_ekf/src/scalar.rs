@@ -12,10 +12,10 @@
 //! rounding in k). P is symmetrised once per update. Only the non-zero entries of h enter b
 //! (the attitude updates touch few state columns).
 
+use crate::block_kernel::{BlockOut, MAX_N4, MAX_ROWS, SmallBlock};
 use crate::dense::{all_finite, nonfinite_bit};
 use crate::engine::Ekf;
 use crate::error::Fail;
-use crate::block_kernel::{BlockOut, MAX_N4, MAX_ROWS, SmallBlock};
 use crate::row_kernel::Rows;
 
 /// The first non-finite quantity of the row block `row..row + m` ("innovation", "H" or "R");

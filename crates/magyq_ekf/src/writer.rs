@@ -28,7 +28,12 @@ impl<'a> MatWriter<'a> {
     /// Storage index of entry (i, j); panics outside the matrix.
     #[inline]
     fn at(&self, i: usize, j: usize) -> usize {
-        assert!(i < self.nrows && j < self.ncols, "entry ({i}, {j}) outside {}×{}", self.nrows, self.ncols);
+        assert!(
+            i < self.nrows && j < self.ncols,
+            "entry ({i}, {j}) outside {}×{}",
+            self.nrows,
+            self.ncols
+        );
         j * self.ld + i
     }
 }
