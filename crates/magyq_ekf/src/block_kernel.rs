@@ -139,6 +139,7 @@ fn inverse<const M: usize>(s: &[[f64; M]; M]) -> Option<[[f64; M]; M]> {
 
 /// The block with M rows and columns of `C` groups.
 #[inline(always)]
+#[allow(clippy::needless_range_loop)] // small-matrix algebra reads clearest with (i, j) indices
 fn block<const M: usize, const C: usize, const FMA: bool>(blk: SmallBlock<'_>) -> BlockOut {
     let SmallBlock { pw, n, n4, h, r, y, ld, row, dx, gate, nz_idx, nz_val, .. } = blk;
     // Columns where some row of the block is non-zero (branch-free compaction).
