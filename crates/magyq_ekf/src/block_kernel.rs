@@ -355,6 +355,42 @@ mod tests {
         (out, dx, nis)
     }
 
+    /// Runs one block at row 1 of the stacked (h, r, y) on a copy of `pw0`; variant 0 and 1 are
+    /// the fused and unfused kernels, 2 the dispatched one. Returns the outcome, Pw and δx.
+    fn run(
+        pw0: &[f64],
+        (n, n4, m, ld): (usize, usize, usize, usize),
+        h: &[f64],
+        r: &[f64],
+        y: &[f64],
+        gate: Option<f64>,
+        variant: usize,
+    ) -> (BlockOut, Vec<f64>, Vec<f64>) {
+        let (mut pw, mut dx) = (pw0.to_vec(), vec![0.0; n]);
+        let (mut nz_idx, mut nz_val) = (vec![0; n], vec![0.0; n * MAX_ROWS]);
+        let blk = SmallBlock {
+            pw: &mut pw,
+            n,
+            n4,
+            h,
+            r,
+            y,
+            ld,
+            row: 1,
+            m,
+            dx: &mut dx,
+            gate,
+            nz_idx: &mut nz_idx,
+            nz_val: &mut nz_val,
+        };
+        let out = match variant {
+            0 => blk.sized::<true>(),
+            1 => blk.sized::<false>(),
+            _ => blk.apply(pulp::Arch::new()),
+        };
+        (out, pw, dx)
+    }
+
     /// Every (rows, groups, fused or not) variant gives the dense Joseph update; a gated or
     /// indefinite block changes nothing.
     #[test]
@@ -414,28 +450,7 @@ mod tests {
                 }
                 for variant in 0..3 {
                     for gate in [None, Some(0.9 * nis_ref)] {
-                        let (mut pw, mut dx) = (pw0.clone(), vec![0.0; n]);
-                        let (mut nz_idx, mut nz_val) = (vec![0; n], vec![0.0; n * MAX_ROWS]);
-                        let blk = SmallBlock {
-                            pw: &mut pw,
-                            n,
-                            n4,
-                            h: &h,
-                            r: &r,
-                            y: &y,
-                            ld,
-                            row: 1,
-                            m,
-                            dx: &mut dx,
-                            gate,
-                            nz_idx: &mut nz_idx,
-                            nz_val: &mut nz_val,
-                        };
-                        let out = match variant {
-                            0 => blk.sized::<true>(),
-                            1 => blk.sized::<false>(),
-                            _ => blk.apply(pulp::Arch::new()),
-                        };
+                        let (out, pw, dx) = run(&pw0, (n, n4, m, ld), &h, &r, &y, gate, variant);
                         let what = format!("n {n} m {m} variant {variant} gate {gate:?}");
                         if gate.is_some() {
                             assert!(
@@ -471,24 +486,8 @@ mod tests {
                 // An indefinite S (a negative noise variance dominating) is refused untouched.
                 let mut r_bad = r.clone();
                 r_bad[ld + 1] = -1e6;
-                let (mut pw, mut dx) = (pw0.clone(), vec![0.0; n]);
-                let (mut nz_idx, mut nz_val) = (vec![0; n], vec![0.0; n * MAX_ROWS]);
-                let blk = SmallBlock {
-                    pw: &mut pw,
-                    n,
-                    n4,
-                    h: &h,
-                    r: &r_bad,
-                    y: &y,
-                    ld,
-                    row: 1,
-                    m,
-                    dx: &mut dx,
-                    gate: None,
-                    nz_idx: &mut nz_idx,
-                    nz_val: &mut nz_val,
-                };
-                assert_eq!(blk.apply(pulp::Arch::new()), BlockOut::NotPositiveDefinite);
+                let (out, pw, _) = run(&pw0, (n, n4, m, ld), &h, &r_bad, &y, None, 2);
+                assert_eq!(out, BlockOut::NotPositiveDefinite);
                 assert!(pw == pw0);
             }
         }
