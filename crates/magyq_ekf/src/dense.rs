@@ -19,7 +19,7 @@ const EXP_ONE: u64 = 0x0010_0000_0000_0000;
 
 /// Accumulates a finiteness flag: bit 63 of the result gets set iff `v` is NaN or ±Inf.
 #[inline(always)]
-pub(crate) fn nonfinite_bit(v: f64) -> u64 {
+fn nonfinite_bit(v: f64) -> u64 {
     (v.to_bits() & EXP) + EXP_ONE
 }
 

@@ -13,7 +13,7 @@
 //! (the attitude updates touch few state columns).
 
 use crate::block_kernel::{BlockOut, MAX_N4, MAX_ROWS, SmallBlock};
-use crate::dense::{all_finite, nonfinite_bit};
+use crate::dense::{all_finite, symmetrize};
 use crate::engine::Ekf;
 use crate::error::Fail;
 use crate::row_kernel::Rows;
@@ -59,21 +59,13 @@ impl Ekf {
     /// `p_new` ← ½(Pw + Pwᵀ) (exactly symmetric); returns whether it is finite.
     pub(crate) fn store_working(&mut self) -> bool {
         let (n, n4) = (self.n, self.n4);
-        let (p, w) = (&mut self.p_new[..n * n], &self.pw[..n4 * n]);
-        let mut acc = 0u64;
-        for j in 0..n {
-            let d = w[j * n4 + j];
-            p[j * n + j] = d;
-            acc |= nonfinite_bit(d);
-            for i in j + 1..n {
-                let v = 0.5 * (w[j * n4 + i] + w[i * n4 + j]);
-                p[j * n + i] = v;
-                p[i * n + j] = v;
-                acc |= nonfinite_bit(v);
+        let p = &mut self.p_new[..n * n];
+        for (pj, wj) in p.chunks_exact_mut(n).zip(self.pw.chunks_exact(n4)) {
+            for (d, &v) in pj.iter_mut().zip(wj) {
+                *d = v;
             }
         }
-        // Every entry of Pw reached P (the diagonal as is, the rest in a mean).
-        acc >> 63 == 0
+        symmetrize(p, n)
     }
 
     /// Applies rows `row..row + m` of y, H and R (leading dimension `ld`) to Pw and `dx` as

@@ -62,24 +62,6 @@ impl AttitudeSlot {
         q: &Quat,
         v: &Vector3<f64>,
     ) {
-        // the paper's additive quaternion inline, the other parameterizations out of line
-        if self.param == AttitudeParam::Quaternion {
-            h.set_block(row0, self.dx_offset, &h1(q, v));
-        } else {
-            self.write_any_jacobian(h, row0, x, q, v);
-        }
-    }
-
-    /// [`AttitudeSlot::write_jacobian`] for any parameterization.
-    #[inline(never)]
-    fn write_any_jacobian(
-        &self,
-        h: &mut MatWriter<'_>,
-        row0: usize,
-        x: &[f64],
-        q: &Quat,
-        v: &Vector3<f64>,
-    ) {
         match self.param {
             AttitudeParam::Quaternion => h.set_block(row0, self.dx_offset, &h1(q, v)),
             AttitudeParam::RotationError => {
