@@ -32,7 +32,9 @@ pub(crate) struct SmallBlock<'a> {
     pub m: usize,
     pub dx: &'a mut [f64],
     pub gate: Option<f64>,
-    /// Union of the rows' non-zero columns, and the rows' values there (3 per column).
+    /// Columns of H the model wrote (bit j for column j; H is zero elsewhere), n ≤ 64.
+    pub cols: u64,
+    /// Those columns, and the rows' values there (3 per column).
     pub nz_idx: &'a mut [usize],
     pub nz_val: &'a mut [f64],
 }
@@ -141,20 +143,18 @@ fn inverse<const M: usize>(s: &[[f64; M]; M]) -> Option<[[f64; M]; M]> {
 #[inline(always)]
 #[allow(clippy::needless_range_loop)] // small-matrix algebra reads clearest with (i, j) indices
 fn block<const M: usize, const C: usize, const FMA: bool>(blk: SmallBlock<'_>) -> BlockOut {
-    let SmallBlock { pw, n, n4, h, r, y, ld, row, dx, gate, nz_idx, nz_val, .. } = blk;
-    // Columns where some row of the block is non-zero (branch-free compaction).
+    let SmallBlock { pw, n, n4, h, r, y, ld, row, dx, gate, cols, nz_idx, nz_val, .. } = blk;
+    // The columns the model wrote (the others of H are zero), with the rows' values there.
     let mut nz = 0;
     {
         let vals = nz_val[..n * MAX_ROWS].as_chunks_mut::<MAX_ROWS>().0;
-        for j in 0..n {
-            let hj = &h[j * ld + row..j * ld + row + M];
-            let mut any = false;
-            for (v, &x) in vals[nz].iter_mut().zip(hj) {
-                *v = x;
-                any |= x != 0.0;
-            }
+        let mut left = cols & if n >= 64 { u64::MAX } else { (1u64 << n) - 1 };
+        while left != 0 {
+            let j = left.trailing_zeros() as usize;
+            left &= left - 1;
+            vals[nz][..M].copy_from_slice(&h[j * ld + row..j * ld + row + M]);
             nz_idx[nz] = j;
-            nz += usize::from(any);
+            nz += 1;
         }
     }
     let (idx, hv) = (&nz_idx[..nz], &nz_val[..nz * MAX_ROWS]);
@@ -380,6 +380,7 @@ mod tests {
             m,
             dx: &mut dx,
             gate,
+            cols: u64::MAX,
             nz_idx: &mut nz_idx,
             nz_val: &mut nz_val,
         };

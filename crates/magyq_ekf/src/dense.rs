@@ -31,16 +31,19 @@ pub(crate) fn all_finite(s: &[f64]) -> bool {
 
 /// `a ← ½(a + aᵀ)` for n × n column-major `a` (exactly symmetric result); returns whether it is finite.
 pub(crate) fn symmetrize(a: &mut [f64], n: usize) -> bool {
-    let a = &mut a[..n * n];
     let mut acc = 0u64;
+    let mut rest = &mut a[..n * n];
     for j in 0..n {
-        acc |= nonfinite_bit(a[j * n + j]);
-        for i in j + 1..n {
-            let v = 0.5 * (a[j * n + i] + a[i * n + j]);
-            a[j * n + i] = v;
-            a[i * n + j] = v;
+        // Column j, then the columns after it (whose entry j is the mirror of column j's).
+        let (col, later) = std::mem::take(&mut rest).split_at_mut(n);
+        acc |= nonfinite_bit(col[j]);
+        for (x, other) in col[j + 1..].iter_mut().zip(later.chunks_exact_mut(n)) {
+            let v = 0.5 * (*x + other[j]);
+            *x = v;
+            other[j] = v;
             acc |= nonfinite_bit(v);
         }
+        rest = later;
     }
     acc >> 63 == 0
 }

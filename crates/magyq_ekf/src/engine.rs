@@ -39,8 +39,6 @@ pub struct Ekf {
     /// diag(F), and which rows of F are general (not diagonal).
     pub(crate) f_diag: Vec<f64>,
     pub(crate) f_general: Vec<bool>,
-    /// Per-row OR of the off-diagonal bit patterns of F (classification scratch).
-    pub(crate) f_bits: Vec<u64>,
     /// H (m × n), R (m × m), y (m): leading dimension m for `update`, L for `update_stacked`.
     pub(crate) h: Vec<f64>,
     pub(crate) r: Vec<f64>,
@@ -67,8 +65,8 @@ pub struct Ekf {
     /// Accumulated correction δx of the update, and its checkpoint before a stacked block.
     pub(crate) dx: Vec<f64>,
     pub(crate) dx_ck: Vec<f64>,
-    /// Row blocks of a stacked update: (model index, first row, rows).
-    pub(crate) blocks: Vec<(usize, usize, usize)>,
+    /// Row blocks of a stacked update: (model index, first row, rows, columns of H written).
+    pub(crate) blocks: Vec<(usize, usize, usize, u64)>,
 }
 
 impl Ekf {
@@ -115,7 +113,6 @@ impl Ekf {
             f_slot: vec![0; n],
             f_diag: vec![0.0; n],
             f_general: vec![false; n],
-            f_bits: vec![0; n],
             h: vec![0.0; l * n],
             r: vec![0.0; l * l],
             y: vec![0.0; l],
@@ -249,18 +246,16 @@ impl Ekf {
         self.f.fill(0.0);
         self.q.fill(0.0);
         self.x_alt.copy_from_slice(&self.x);
-        let res = model(
-            &mut self.x,
-            &mut MatWriter::new(&mut self.f, n, n, n),
-            &mut MatWriter::new(&mut self.q, n, n, n),
-        );
+        let mut fw = MatWriter::new(&mut self.f, n, n, n);
+        let res = model(&mut self.x, &mut fw, &mut MatWriter::new(&mut self.q, n, n, n));
+        let marked = fw.footprint().off_diagonal_rows;
         if let Err(e) = res {
             self.x.copy_from_slice(&self.x_alt);
             return Err(Fail::Model(e));
         }
         // A NaN/Inf in F or Q always makes F P Fᵀ + Q non-finite, so F and Q are only
         // inspected (to name the culprit) when the result is non-finite.
-        let p_ok = self.propagate_covariance();
+        let p_ok = self.propagate_covariance(marked);
         normalize_quaternions(&self.layout, &mut self.x);
         if !(p_ok && all_finite(&self.x)) {
             self.x.copy_from_slice(&self.x_alt);
@@ -298,9 +293,10 @@ impl Ekf {
         y.fill(0.0);
         h.fill(0.0);
         r.fill(0.0);
+        let mut hw = MatWriter::new(h, m, n, m);
         let applies =
-            model(&self.x, y, &mut MatWriter::new(h, m, n, m), &mut MatWriter::new(r, m, m, m))
-                .map_err(Fail::Model)?;
+            model(&self.x, y, &mut hw, &mut MatWriter::new(r, m, m, m)).map_err(Fail::Model)?;
+        let cols = hw.footprint().cols;
         if !applies {
             return Ok(UpdateReport {
                 outcome: UpdateOutcome::NotApplicable,
@@ -318,7 +314,7 @@ impl Ekf {
         }
         self.load_working();
         self.dx.fill(0.0);
-        let nis = match self.apply_block(0, m, m, gate) {
+        let nis = match self.apply_block(0, m, m, gate, cols) {
             BlockOut::Applied(nis) => nis,
             BlockOut::Gated(nis) => {
                 return Ok(UpdateReport { outcome: UpdateOutcome::Gated, nis, dim: m });

@@ -21,30 +21,17 @@ const DIAGONAL: usize = usize::MAX;
 const SIGN: u64 = 1 << 63;
 
 impl Ekf {
-    /// P_new = F P Fᵀ + Q (symmetric); returns whether it is finite.
-    pub(crate) fn propagate_covariance(&mut self) -> bool {
+    /// P_new = F P Fᵀ + Q (symmetric); returns whether it is finite. Only the rows in
+    /// `marked` (bit i for row i; all rows when n > 64) can have non-zeros off the diagonal.
+    pub(crate) fn propagate_covariance(&mut self, marked: u64) -> bool {
         let n = self.n;
         // Classify the rows of F (column-major): a row is general if it has an off-diagonal
-        // non-zero (NaN counts as non-zero, so a non-finite F reaches the result). The diagonal
-        // is moved out to `f_diag` and back, so that the OR over whole columns is branch-free.
-        let f = &mut self.f[..n * n];
-        let d = &mut self.f_diag[..n];
-        for (i, di) in d.iter_mut().enumerate() {
+        // non-zero (NaN counts as non-zero, so a non-finite F reaches the result).
+        let f = &self.f[..n * n];
+        for (i, (di, gi)) in self.f_diag[..n].iter_mut().zip(&mut self.f_general[..n]).enumerate() {
             *di = f[i * n + i];
-            f[i * n + i] = 0.0;
-        }
-        let acc = &mut self.f_bits[..n];
-        acc.fill(0);
-        for col in f.chunks_exact(n) {
-            for (a, &v) in acc.iter_mut().zip(col) {
-                *a |= v.to_bits() & !SIGN;
-            }
-        }
-        for (i, &di) in d.iter().enumerate() {
-            f[i * n + i] = di;
-        }
-        for (gi, &a) in self.f_general[..n].iter_mut().zip(acc.iter()) {
-            *gi = a != 0;
+            *gi = (n > 64 || marked >> i & 1 == 1)
+                && (0..n).any(|j| j != i && f[j * n + i].to_bits() & !SIGN != 0);
         }
         let general = &self.f_general[..n];
         let (rows, slot) = (&mut self.f_rows, &mut self.f_slot[..n]);
@@ -115,35 +102,41 @@ impl Ekf {
     /// every block of P_new is written with contiguous columns.
     fn propagate_leading(&mut self, g: usize) -> bool {
         let n = self.n;
-        let (f, p, q, d) =
-            (&self.f[..n * n], &self.p[..n * n], &self.q[..n * n], &self.f_diag[..n]);
+        let (f, p, d) = (&self.f[..n * n], &self.p[..n * n], &self.f_diag[..n]);
         let (t, u) = (&mut self.tmp[..g * n], &mut self.tmp2[..g * g]);
         if g > 0 {
             let fg = view_ld(f, g, n, n);
             matmul(view_mut(t, g, n), Accum::Replace, fg, view(p, n, n), 1.0, SEQ);
             matmul(view_mut(u, g, g), Accum::Replace, view(t, g, n), fg.transpose(), 1.0, SEQ);
         }
-        // The lower triangle, each entry mirrored: the general × general block is ½(U + Uᵀ),
-        // the rest is symmetric by construction; Q enters as ½(Q + Qᵀ).
+        // Q enters as ½(Q + Qᵀ). Columns j ≥ g: rows < g are T[:, j] dⱼ, rows ≥ j the
+        // scaled P, mirrored into the rows above; the general × general block is ½(U + Uᵀ);
+        // the rest of the columns j < g mirrors their rows. Exactly symmetric by construction.
+        let q = &mut self.q[..n * n];
+        symmetrize(q, n);
         let out = &mut self.p_new[..n * n];
-        let qs = |i: usize, j: usize| 0.5 * (q[j * n + i] + q[i * n + j]);
-        for j in 0..g {
-            for i in j..g {
-                let v = 0.5 * (u[j * g + i] + u[i * g + j]) + qs(i, j);
-                out[j * n + i] = v;
-                out[i * n + j] = v;
+        for j in g..n {
+            let dj = d[j];
+            let (o, qc, pc) = (&mut out[j * n..(j + 1) * n], &q[j * n..(j + 1) * n], &p[j * n..]);
+            for ((o, &tv), &qv) in o[..g].iter_mut().zip(&t[j * g..(j + 1) * g]).zip(qc) {
+                *o = tv * dj + qv;
             }
-            for i in g..n {
-                let v = t[i * g + j] * d[i] + qs(i, j);
-                out[j * n + i] = v;
-                out[i * n + j] = v;
+            for (((o, &pv), &qv), &di) in o[j..].iter_mut().zip(&pc[j..n]).zip(&qc[j..]).zip(&d[j..])
+            {
+                *o = di * dj * pv + qv;
             }
         }
         for j in g..n {
-            for i in j..n {
-                let v = d[i] * d[j] * p[j * n + i] + qs(i, j);
-                out[j * n + i] = v;
-                out[i * n + j] = v;
+            for i in j + 1..n {
+                out[i * n + j] = out[j * n + i];
+            }
+        }
+        for j in 0..g {
+            for i in 0..g {
+                out[j * n + i] = 0.5 * (u[j * g + i] + u[i * g + j]) + q[j * n + i];
+            }
+            for i in g..n {
+                out[j * n + i] = out[i * n + j];
             }
         }
         all_finite(out)

@@ -69,7 +69,7 @@ impl Ekf {
     }
 
     /// Applies rows `row..row + m` of y, H and R (leading dimension `ld`) to Pw and `dx` as
-    /// one block, gated on `gate`. Unless the outcome is `Applied`, Pw and `dx` are unchanged.
+    /// one block, gated on `gate`; `cols` marks the columns of H that may be non-zero. Unless the outcome is `Applied`, Pw and `dx` are unchanged.
     ///
     /// Blocks of up to three rows (n ≤ 12) are applied at once (the NIS is known before Pw is
     /// touched); larger ones (or n > 12) as scalar rows from a checkpoint. Overwrites the block's rows of
@@ -80,6 +80,7 @@ impl Ekf {
         m: usize,
         ld: usize,
         gate: Option<f64>,
+        cols: u64,
     ) -> BlockOut {
         if m <= MAX_ROWS && self.n4 <= MAX_N4 {
             let blk = SmallBlock {
@@ -94,6 +95,7 @@ impl Ekf {
                 m,
                 dx: &mut self.dx,
                 gate,
+                cols,
                 nz_idx: &mut self.nz_idx,
                 nz_val: &mut self.nz_blk,
             };

@@ -76,20 +76,22 @@ impl Ekf {
         for (i, model) in models.iter_mut().enumerate() {
             let m = model.dim();
             reports[i] = UpdateReport::not_applicable(m);
+            let mut hw = MatWriter::new(&mut self.h[row..], m, n, l);
             let applies = model
                 .measure(
                     ctx,
                     &self.x,
                     &mut self.y[row..row + m],
-                    &mut MatWriter::new(&mut self.h[row..], m, n, l),
+                    &mut hw,
                     &mut MatWriter::new(&mut self.r[row * l + row..], m, m, l),
                 )
                 .map_err(|e| Fail::Model(e).named(model.name()))?;
+            let cols = hw.footprint().cols;
             if !applies {
                 self.clear_rows(row, m);
                 continue;
             }
-            self.blocks.push((i, row, m));
+            self.blocks.push((i, row, m, cols));
             row += m;
         }
         // One finiteness check of everything; only on failure find the culprit blocks.
@@ -99,7 +101,7 @@ impl Ekf {
         {
             let mut b = 0;
             while b < self.blocks.len() {
-                let (i, r0, m) = self.blocks[b];
+                let (i, r0, m, _) = self.blocks[b];
                 if let Some(what) = non_finite_block(&self.y, &self.h, &self.r, n, l, r0, m) {
                     reports[i].outcome = UpdateOutcome::Refused(Refusal::NonFiniteInput(what));
                     self.blocks.remove(b);
@@ -114,9 +116,9 @@ impl Ekf {
         self.dx.fill(0.0);
         let mut applied = 0;
         for b in 0..self.blocks.len() {
-            let (i, r0, m) = self.blocks[b];
+            let (i, r0, m, cols) = self.blocks[b];
             let rep = &mut reports[i];
-            rep.outcome = match self.apply_block(r0, m, l, models[i].chi2_gate()) {
+            rep.outcome = match self.apply_block(r0, m, l, models[i].chi2_gate(), cols) {
                 BlockOut::Applied(nis) => {
                     rep.nis = nis;
                     UpdateOutcome::Applied
@@ -131,7 +133,7 @@ impl Ekf {
                 BlockOut::NonFinite => UpdateOutcome::Refused(Refusal::NonFiniteState),
             };
             if rep.outcome == UpdateOutcome::Applied {
-                self.blocks[applied] = (i, r0, m);
+                self.blocks[applied] = (i, r0, m, cols);
                 applied += 1;
             }
         }
@@ -141,7 +143,7 @@ impl Ekf {
         }
         if let Err(fail) = self.commit_update() {
             let mut name = String::new();
-            for &(i, _, _) in &self.blocks {
+            for &(i, ..) in &self.blocks {
                 reports[i].outcome = UpdateOutcome::Refused(Refusal::NonFiniteState);
                 if !name.is_empty() {
                     name.push('+');

@@ -15,6 +15,38 @@ pub struct MatWriter<'a> {
     nrows: usize,
     ncols: usize,
     ld: usize,
+    /// What the model wrote (lets the engine skip untouched columns and diagonal rows).
+    footprint: Footprint,
+}
+
+/// Which columns a model wrote, and which rows got a write off the diagonal: bit k stands for
+/// index k; an index of 64 or more sets no bit (the engine uses footprints only when n ≤ 64).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Footprint {
+    pub cols: u64,
+    pub off_diagonal_rows: u64,
+}
+
+/// Bits `start..start + len` (those below 64).
+#[inline]
+fn bits(start: usize, len: usize) -> u64 {
+    if start >= 64 || len == 0 {
+        return 0;
+    }
+    let top = (start + len).min(64);
+    let upto = |k: usize| if k >= 64 { u64::MAX } else { (1u64 << k) - 1 };
+    upto(top) & !upto(start)
+}
+
+impl Footprint {
+    /// Records a write of the `nr × nc` block at `(r0, c0)`.
+    #[inline]
+    fn block(&mut self, r0: usize, c0: usize, nr: usize, nc: usize) {
+        self.cols |= bits(c0, nc);
+        if !(nr == 1 && nc == 1 && r0 == c0) {
+            self.off_diagonal_rows |= bits(r0, nr);
+        }
+    }
 }
 
 impl<'a> MatWriter<'a> {
@@ -22,7 +54,12 @@ impl<'a> MatWriter<'a> {
     /// of `data` (engine-internal).
     pub(crate) fn new(data: &'a mut [f64], nrows: usize, ncols: usize, ld: usize) -> Self {
         let len = if ncols == 0 { 0 } else { (ncols - 1) * ld + nrows };
-        Self { data: &mut data[..len], nrows, ncols, ld }
+        Self { data: &mut data[..len], nrows, ncols, ld, footprint: Footprint::default() }
+    }
+
+    /// What has been written so far.
+    pub(crate) fn footprint(&self) -> Footprint {
+        self.footprint
     }
 
     /// Storage index of entry (i, j); panics outside the matrix.
@@ -58,12 +95,14 @@ impl MatWriter<'_> {
     pub fn set(&mut self, i: usize, j: usize, v: f64) {
         let k = self.at(i, j);
         self.data[k] = v;
+        self.footprint.block(i, j, 1, 1);
     }
 
     /// Adds `v` to entry `(i, j)`.
     pub fn add(&mut self, i: usize, j: usize, v: f64) {
         let k = self.at(i, j);
         self.data[k] += v;
+        self.footprint.block(i, j, 1, 1);
     }
 
     /// Copies `m` into the block whose top-left corner is `(r0, c0)`.
@@ -92,6 +131,7 @@ impl MatWriter<'_> {
             let e = self.at(r0 + k, r0 + k);
             self.data[e] = v;
         }
+        self.footprint.cols |= bits(r0, values.len());
     }
 
     /// Writes `scale · I` (n × n) into the block at `(r0, c0)`; off-diagonal entries are set to 0.
@@ -100,6 +140,10 @@ impl MatWriter<'_> {
             return;
         }
         let _ = self.at(r0 + n - 1, c0 + n - 1);
+        self.footprint.cols |= bits(c0, n);
+        if r0 != c0 {
+            self.footprint.off_diagonal_rows |= bits(r0, n);
+        }
         for j in 0..n {
             let col = (c0 + j) * self.ld + r0;
             let dst = &mut self.data[col..col + n];
@@ -120,6 +164,7 @@ impl MatWriter<'_> {
             return;
         }
         let _ = self.at(r0 + nr - 1, c0 + nc - 1);
+        self.footprint.block(r0, c0, nr, nc);
         for j in 0..nc {
             let col = (c0 + j) * self.ld + r0;
             for (i, d) in self.data[col..col + nr].iter_mut().enumerate() {
