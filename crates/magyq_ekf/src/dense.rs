@@ -29,23 +29,19 @@ pub(crate) fn all_finite(s: &[f64]) -> bool {
     s.iter().fold(0u64, |acc, &v| acc | nonfinite_bit(v)) >> 63 == 0
 }
 
-/// `a ← ½(a + aᵀ)` for n × n column-major `a` (exactly symmetric result); returns whether it is finite.
-pub(crate) fn symmetrize(a: &mut [f64], n: usize) -> bool {
-    let mut acc = 0u64;
-    let mut rest = &mut a[..n * n];
+/// `a ← ½(a + aᵀ)` for n × n column-major `a` with leading dimension `ld` (exactly
+/// symmetric result); returns whether it is finite.
+pub(crate) fn symmetrize(a: &mut [f64], n: usize, ld: usize) -> bool {
+    let a = &mut a[..ld * n];
     for j in 0..n {
-        // Column j, then the columns after it (whose entry j is the mirror of column j's).
-        let (col, later) = std::mem::take(&mut rest).split_at_mut(n);
-        acc |= nonfinite_bit(col[j]);
-        for (x, other) in col[j + 1..].iter_mut().zip(later.chunks_exact_mut(n)) {
-            let v = 0.5 * (*x + other[j]);
-            *x = v;
-            other[j] = v;
-            acc |= nonfinite_bit(v);
+        for i in j + 1..n {
+            let (lower, upper) = (j * ld + i, i * ld + j);
+            let v = 0.5 * (a[lower] + a[upper]);
+            a[lower] = v;
+            a[upper] = v;
         }
-        rest = later;
     }
-    acc >> 63 == 0
+    all_finite(a)
 }
 
 /// Read view of an r × c column-major matrix with column stride `ld` (≥ r) at the start of `s`.
@@ -53,4 +49,11 @@ pub(crate) fn symmetrize(a: &mut [f64], n: usize) -> bool {
 pub(crate) fn view_ld(s: &[f64], r: usize, c: usize, ld: usize) -> MatRef<'_, f64> {
     let len = if c == 0 { 0 } else { (c - 1) * ld + r };
     MatRef::from_column_major_slice_with_stride(&s[..len], r, c, ld)
+}
+
+/// Write view of an r × c column-major matrix with column stride `ld` (≥ r) at the start of `s`.
+#[inline]
+pub(crate) fn view_mut_ld(s: &mut [f64], r: usize, c: usize, ld: usize) -> MatMut<'_, f64> {
+    let len = if c == 0 { 0 } else { (c - 1) * ld + r };
+    MatMut::from_column_major_slice_with_stride_mut(&mut s[..len], r, c, ld)
 }

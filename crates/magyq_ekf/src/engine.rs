@@ -26,6 +26,8 @@ pub struct Ekf {
     pub(crate) x: Vec<f64>,
     /// Backup of x during predict / candidate x during update.
     pub(crate) x_alt: Vec<f64>,
+    /// P, its successor, F and Q: n × n, column-major with leading dimension n4 (the padding
+    /// rows stay zero).
     pub(crate) p: Vec<f64>,
     pub(crate) p_new: Vec<f64>,
     pub(crate) f: Vec<f64>,
@@ -103,10 +105,10 @@ impl Ekf {
             max_rows: l,
             x_alt: x.clone(),
             x,
-            p: vec![0.0; n * n],
-            p_new: vec![0.0; n * n],
-            f: vec![0.0; n * n],
-            q: vec![0.0; n * n],
+            p: vec![0.0; n4 * n],
+            p_new: vec![0.0; n4 * n],
+            f: vec![0.0; n4 * n],
+            q: vec![0.0; n4 * n],
             tmp: vec![0.0; n * n],
             tmp2: vec![0.0; 2 * n * n],
             f_rows: Vec::with_capacity(n),
@@ -160,13 +162,13 @@ impl Ekf {
     /// Covariance entry P(i, j). Panics if out of range.
     pub fn p(&self, i: usize, j: usize) -> f64 {
         assert!(i < self.n && j < self.n, "P index ({i}, {j}) out of range");
-        self.p[j * self.n + i]
+        self.p[j * self.n4 + i]
     }
 
     /// Copies the diagonal of P into `out` (the first `min(out.len(), dx_dim)` entries).
     pub fn p_diagonal_into(&self, out: &mut [f64]) {
         for (k, o) in out.iter_mut().take(self.n).enumerate() {
-            *o = self.p[k * self.n + k];
+            *o = self.p[k * self.n4 + k];
         }
     }
 
@@ -180,15 +182,15 @@ impl Ekf {
         assert!(offset + values.len() <= self.n, "P diagonal out of range");
         for (k, &v) in values.iter().enumerate() {
             let i = offset + k;
-            self.p[i * self.n + i] = v;
+            self.p[i * self.n4 + i] = v;
         }
     }
 
     /// Sets P(i, j) = P(j, i) = v. Panics if out of range.
     pub fn set_p_entry(&mut self, i: usize, j: usize, v: f64) {
         assert!(i < self.n && j < self.n, "P index ({i}, {j}) out of range");
-        self.p[j * self.n + i] = v;
-        self.p[i * self.n + j] = v;
+        self.p[j * self.n4 + i] = v;
+        self.p[i * self.n4 + j] = v;
     }
 
     /// Propagates x and P with a process model: P ← F P Fᵀ + Q.
@@ -246,16 +248,18 @@ impl Ekf {
         self.f.fill(0.0);
         self.q.fill(0.0);
         self.x_alt.copy_from_slice(&self.x);
-        let mut fw = MatWriter::new(&mut self.f, n, n, n);
-        let res = model(&mut self.x, &mut fw, &mut MatWriter::new(&mut self.q, n, n, n));
-        let marked = fw.footprint().off_diagonal_rows;
+        let n4 = self.n4;
+        let mut fw = MatWriter::new(&mut self.f, n, n, n4);
+        let mut qw = MatWriter::new(&mut self.q, n, n, n4);
+        let res = model(&mut self.x, &mut fw, &mut qw);
+        let (marked, q_rows) = (fw.footprint().off_diagonal_rows, qw.footprint().off_diagonal_rows);
         if let Err(e) = res {
             self.x.copy_from_slice(&self.x_alt);
             return Err(Fail::Model(e));
         }
         // A NaN/Inf in F or Q always makes F P Fᵀ + Q non-finite, so F and Q are only
         // inspected (to name the culprit) when the result is non-finite.
-        let p_ok = self.propagate_covariance(marked);
+        let p_ok = self.propagate_covariance(marked, q_rows);
         normalize_quaternions(&self.layout, &mut self.x);
         if !(p_ok && all_finite(&self.x)) {
             self.x.copy_from_slice(&self.x_alt);
@@ -355,7 +359,7 @@ impl std::fmt::Debug for Ekf {
             .field("max_meas_dim", &self.max_m)
             .field("max_stacked_rows", &self.max_rows)
             .field("x", &self.x)
-            .field("p", &self.p)
+            .field("p", &self.p.chunks_exact(self.n4).map(|c| &c[..self.n]).collect::<Vec<_>>())
             .finish()
     }
 }

@@ -11,7 +11,7 @@ use faer::Accum;
 use faer::linalg::matmul::matmul;
 
 use crate::SEQ;
-use crate::dense::{all_finite, symmetrize, view, view_ld, view_mut};
+use crate::dense::{all_finite, symmetrize, view, view_ld, view_mut, view_mut_ld};
 use crate::engine::Ekf;
 
 /// `f_slot` entry of a diagonal row.
@@ -21,17 +21,18 @@ const DIAGONAL: usize = usize::MAX;
 const SIGN: u64 = 1 << 63;
 
 impl Ekf {
-    /// P_new = F P Fᵀ + Q (symmetric); returns whether it is finite. Only the rows in
-    /// `marked` (bit i for row i; all rows when n > 64) can have non-zeros off the diagonal.
-    pub(crate) fn propagate_covariance(&mut self, marked: u64) -> bool {
-        let n = self.n;
+    /// P_new = F P Fᵀ + Q (symmetric, as P is); returns whether it is finite. Only the rows
+    /// in `marked` of F and `q_rows` of Q (bit i for row i; all rows when n > 64) can have
+    /// non-zeros off the diagonal.
+    pub(crate) fn propagate_covariance(&mut self, marked: u64, q_rows: u64) -> bool {
+        let (n, ld) = (self.n, self.n4);
         // Classify the rows of F (column-major): a row is general if it has an off-diagonal
         // non-zero (NaN counts as non-zero, so a non-finite F reaches the result).
-        let f = &self.f[..n * n];
+        let f = &self.f[..ld * n];
         for (i, (di, gi)) in self.f_diag[..n].iter_mut().zip(&mut self.f_general[..n]).enumerate() {
-            *di = f[i * n + i];
+            *di = f[i * ld + i];
             *gi = (n > 64 || marked >> i & 1 == 1)
-                && (0..n).any(|j| j != i && f[j * n + i].to_bits() & !SIGN != 0);
+                && (0..n).any(|j| j != i && f[j * ld + i].to_bits() & !SIGN != 0);
         }
         let general = &self.f_general[..n];
         let (rows, slot) = (&mut self.f_rows, &mut self.f_slot[..n]);
@@ -49,27 +50,27 @@ impl Ekf {
             return self.propagate_dense();
         }
         if rows.iter().enumerate().all(|(a, &i)| a == i) {
-            return self.propagate_leading(g);
+            return self.propagate_leading(g, q_rows);
         }
         // tmp2 ← F_G (g × n), tmp ← T = F_G P (g × n), then U = T F_Gᵀ (g × g) into tmp2 after F_G.
         let (fg, u) = self.tmp2.split_at_mut(g * n);
         let (t, u) = (&mut self.tmp[..g * n], &mut u[..g * g]);
         if g > 0 {
-            for (fcol, col) in fg.chunks_exact_mut(g).zip(f.chunks_exact(n)) {
+            for (fcol, col) in fg.chunks_exact_mut(g).zip(f.chunks_exact(ld)) {
                 for (x, &i) in fcol.iter_mut().zip(rows.iter()) {
                     *x = col[i];
                 }
             }
             let fgv = view(fg, g, n);
-            matmul(view_mut(t, g, n), Accum::Replace, fgv, view(&self.p, n, n), 1.0, SEQ);
+            matmul(view_mut(t, g, n), Accum::Replace, fgv, view_ld(&self.p, n, n, ld), 1.0, SEQ);
             matmul(view_mut(u, g, g), Accum::Replace, view(t, g, n), fgv.transpose(), 1.0, SEQ);
         }
         let slot = &self.f_slot[..n];
         let rows = &self.f_rows;
-        let (p, q, out) = (&self.p[..n * n], &self.q[..n * n], &mut self.p_new[..n * n]);
+        let (p, q, out) = (&self.p[..ld * n], &self.q[..ld * n], &mut self.p_new[..ld * n]);
         // Diagonal rows: (F P Fᵀ)ᵢⱼ = dᵢ dⱼ Pᵢⱼ, with d = diag(F) (general rows overwritten below).
         let d = &self.f_diag[..n];
-        for ((ocol, pcol), &dj) in out.chunks_exact_mut(n).zip(p.chunks_exact(n)).zip(d.iter()) {
+        for ((ocol, pcol), &dj) in out.chunks_exact_mut(ld).zip(p.chunks_exact(ld)).zip(d.iter()) {
             for ((o, &pv), &di) in ocol.iter_mut().zip(pcol).zip(d.iter()) {
                 *o = di * dj * pv;
             }
@@ -78,7 +79,7 @@ impl Ekf {
         for (a, &i) in rows.iter().enumerate() {
             for j in 0..n {
                 let sj = slot[j];
-                out[j * n + i] = if sj == DIAGONAL { t[j * g + a] * d[j] } else { u[sj * g + a] };
+                out[j * ld + i] = if sj == DIAGONAL { t[j * g + a] * d[j] } else { u[sj * g + a] };
             }
         }
         // Column i of a general row i mirrors its row where j is diagonal (the general × general
@@ -87,56 +88,61 @@ impl Ekf {
         for &i in rows.iter() {
             for j in 0..n {
                 if slot[j] == DIAGONAL {
-                    out[i * n + j] = out[j * n + i];
+                    out[i * ld + j] = out[j * ld + i];
                 }
             }
         }
         for (o, &qv) in out.iter_mut().zip(q) {
             *o += qv;
         }
-        symmetrize(out, n)
+        symmetrize(out, n, ld)
     }
 
     /// The structured case where the general rows of F are the leading rows 0..g (e.g. an
     /// attitude block first, then constant or Gauss–Markov states): F_G is a view of F and
     /// every block of P_new is written with contiguous columns.
-    fn propagate_leading(&mut self, g: usize) -> bool {
-        let n = self.n;
-        let (f, p, d) = (&self.f[..n * n], &self.p[..n * n], &self.f_diag[..n]);
+    fn propagate_leading(&mut self, g: usize, q_rows: u64) -> bool {
+        let (n, ld) = (self.n, self.n4);
+        let (f, p, d) = (&self.f[..ld * n], &self.p[..ld * n], &self.f_diag[..n]);
         let (t, u) = (&mut self.tmp[..g * n], &mut self.tmp2[..g * g]);
         if g > 0 {
-            let fg = view_ld(f, g, n, n);
-            matmul(view_mut(t, g, n), Accum::Replace, fg, view(p, n, n), 1.0, SEQ);
+            let fg = view_ld(f, g, n, ld);
+            matmul(view_mut(t, g, n), Accum::Replace, fg, view_ld(p, n, n, ld), 1.0, SEQ);
             matmul(view_mut(u, g, g), Accum::Replace, view(t, g, n), fg.transpose(), 1.0, SEQ);
         }
-        // Q enters as ½(Q + Qᵀ). Columns j ≥ g: rows < g are T[:, j] dⱼ, rows ≥ j the
-        // scaled P, mirrored into the rows above; the general × general block is ½(U + Uᵀ);
-        // the rest of the columns j < g mirrors their rows. Exactly symmetric by construction.
-        let q = &mut self.q[..n * n];
-        symmetrize(q, n);
-        let out = &mut self.p_new[..n * n];
+        // Q enters as ½(Q + Qᵀ), formed only where Q has an off-diagonal write (rows `q_rows`
+        // and their mirrors; elsewhere Q is diagonal and already symmetric). Columns j ≥ g:
+        // rows < g are T[:, j] dⱼ, rows ≥ g the scaled P (symmetric, as P is); the general ×
+        // general block is ½(U + Uᵀ); rows ≥ g of the columns j < g mirror those columns' rows.
+        let q = &self.q[..ld * n];
+        let marked = |i: usize| n > 64 || q_rows >> i & 1 == 1;
+        let qs = |i: usize, j: usize| {
+            if marked(i) || marked(j) { 0.5 * (q[j * ld + i] + q[i * ld + j]) } else { q[j * ld + i] }
+        };
+        let plain_below = n <= 64 && q_rows >> g == 0;
+        let out = &mut self.p_new[..ld * n];
         for j in g..n {
             let dj = d[j];
-            let (o, qc, pc) = (&mut out[j * n..(j + 1) * n], &q[j * n..(j + 1) * n], &p[j * n..]);
-            for ((o, &tv), &qv) in o[..g].iter_mut().zip(&t[j * g..(j + 1) * g]).zip(qc) {
-                *o = tv * dj + qv;
+            let (o, qc, pc) = (&mut out[j * ld..j * ld + n], &q[j * ld..j * ld + n], &p[j * ld..]);
+            for (i, (o, &tv)) in o[..g].iter_mut().zip(&t[j * g..(j + 1) * g]).enumerate() {
+                *o = tv * dj + qs(i, j);
             }
-            for (((o, &pv), &qv), &di) in o[j..].iter_mut().zip(&pc[j..n]).zip(&qc[j..]).zip(&d[j..])
-            {
-                *o = di * dj * pv + qv;
-            }
-        }
-        for j in g..n {
-            for i in j + 1..n {
-                out[i * n + j] = out[j * n + i];
+            if plain_below {
+                for (((o, &pv), &qv), &di) in o[g..].iter_mut().zip(&pc[g..n]).zip(&qc[g..]).zip(&d[g..]) {
+                    *o = di * dj * pv + qv;
+                }
+            } else {
+                for i in g..n {
+                    o[i] = d[i] * dj * pc[i] + qs(i, j);
+                }
             }
         }
         for j in 0..g {
             for i in 0..g {
-                out[j * n + i] = 0.5 * (u[j * g + i] + u[i * g + j]) + q[j * n + i];
+                out[j * ld + i] = 0.5 * (u[j * g + i] + u[i * g + j]) + qs(i, j);
             }
             for i in g..n {
-                out[j * n + i] = out[i * n + j];
+                out[j * ld + i] = out[i * ld + j];
             }
         }
         all_finite(out)
@@ -144,12 +150,12 @@ impl Ekf {
 
     /// Dense P_new = F P Fᵀ + Q, symmetrised.
     fn propagate_dense(&mut self) -> bool {
-        let n = self.n;
-        let (f, p) = (view(&self.f, n, n), view(&self.p, n, n));
+        let (n, ld) = (self.n, self.n4);
+        let (f, p) = (view_ld(&self.f, n, n, ld), view_ld(&self.p, n, n, ld));
         matmul(view_mut(&mut self.tmp, n, n), Accum::Replace, f, p, 1.0, SEQ);
         let fp = view(&self.tmp, n, n);
         self.p_new.copy_from_slice(&self.q);
-        matmul(view_mut(&mut self.p_new, n, n), Accum::Add, fp, f.transpose(), 1.0, SEQ);
-        symmetrize(&mut self.p_new, n)
+        matmul(view_mut_ld(&mut self.p_new, n, n, ld), Accum::Add, fp, f.transpose(), 1.0, SEQ);
+        symmetrize(&mut self.p_new, n, ld)
     }
 }

@@ -42,30 +42,17 @@ pub(crate) fn non_finite_block(
 }
 
 impl Ekf {
-    /// Pw ← P (padded layout, padding rows zero).
+    /// Pw ← P (both padded, padding rows zero).
     pub(crate) fn load_working(&mut self) {
-        let (n, n4) = (self.n, self.n4);
-        for (w, p) in self.pw.chunks_exact_mut(n4).zip(self.p.chunks_exact(n)) {
-            let (head, pad) = w.split_at_mut(n);
-            for (d, &v) in head.iter_mut().zip(p) {
-                *d = v;
-            }
-            for d in pad {
-                *d = 0.0;
-            }
-        }
+        self.pw.copy_from_slice(&self.p);
     }
 
-    /// `p_new` ← ½(Pw + Pwᵀ) (exactly symmetric); returns whether it is finite.
+    /// `p_new` ← ½(Pw + Pwᵀ) (exactly symmetric; Pw becomes scratch); returns whether it is
+    /// finite.
     pub(crate) fn store_working(&mut self) -> bool {
-        let (n, n4) = (self.n, self.n4);
-        let p = &mut self.p_new[..n * n];
-        for (pj, wj) in p.chunks_exact_mut(n).zip(self.pw.chunks_exact(n4)) {
-            for (d, &v) in pj.iter_mut().zip(wj) {
-                *d = v;
-            }
-        }
-        symmetrize(p, n)
+        let ok = symmetrize(&mut self.pw, self.n, self.n4);
+        std::mem::swap(&mut self.pw, &mut self.p_new);
+        ok
     }
 
     /// Applies rows `row..row + m` of y, H and R (leading dimension `ld`) to Pw and `dx` as

@@ -82,3 +82,47 @@ fn identity_f_keeps_p_plus_q() {
     assert_eq!((e.p(0, 0), e.p(1, 1), e.p(2, 2), e.p(0, 2), e.p(2, 0)), (1.1, 2.2, 3.3, 0.5, 0.5));
     assert_eq!(e.p(0, 1), 0.0);
 }
+
+/// F and Q written the way the attitude models write them (a leading block of general rows,
+/// then a diagonal run) take the footprint-guided path; an asymmetric Q, including entries of
+/// the leading rows in later columns, enters as ½(Q + Qᵀ).
+#[test]
+fn block_written_f_and_asymmetric_q_match_dense() {
+    let mut rng = Lcg(77);
+    for (n, g) in [(11, 4), (10, 3), (6, 1), (12, 4)] {
+        let layout = StateLayout::new().with_block("v", BlockKind::Vector, n).unwrap();
+        let mut e = Ekf::new(layout, 1);
+        let l = DMatrix::from_fn(n, n, |_, _| rng.sym());
+        let p0 = &l * l.transpose() + DMatrix::identity(n, n) * 0.1;
+        for i in 0..n {
+            for j in 0..=i {
+                e.set_p_entry(i, j, p0[(i, j)]);
+            }
+        }
+        let lead = DMatrix::from_fn(g, n - 1, |i, j| f64::from(u8::from(i == j)) + 0.3 * rng.sym());
+        let diag: Vec<f64> = (g..n).map(|_| 0.9 + 0.1 * rng.sym()).collect();
+        let q_lead = DMatrix::from_fn(g, n, |_, _| 0.01 * rng.sym());
+        let q_diag: Vec<f64> = (g..n).map(|_| 0.01 + 0.001 * rng.sym()).collect();
+        e.predict_with("blocks", |_, fw, qw| {
+            fw.set_block(0, 0, &lead);
+            fw.set_diagonal_block(g, &diag);
+            qw.set_block(0, 0, &q_lead);
+            qw.set_diagonal_block(g, &q_diag);
+            Ok(())
+        })
+        .unwrap();
+        let mut f = DMatrix::zeros(n, n);
+        f.view_mut((0, 0), (g, n - 1)).copy_from(&lead);
+        let mut q = DMatrix::zeros(n, n);
+        q.view_mut((0, 0), (g, n)).copy_from(&q_lead);
+        for (k, i) in (g..n).enumerate() {
+            f[(i, i)] = diag[k];
+            q[(i, i)] = q_diag[k];
+        }
+        let expect = &f * &p0 * f.transpose() + (&q + q.transpose()) * 0.5;
+        let got = DMatrix::from_fn(n, n, |i, j| e.p(i, j));
+        assert_eq!(got, got.transpose(), "n = {n}, g = {g}: not symmetric");
+        let err = (&got - &expect).abs().max();
+        assert!(err < 1e-12 * expect.abs().max(), "n = {n}, g = {g}: {err:e}");
+    }
+}
