@@ -20,11 +20,33 @@ const DIAGONAL: usize = usize::MAX;
 /// The sign bit of an f64.
 const SIGN: u64 = 1 << 63;
 
+/// The propagation compiled for the CPU's vector instructions (pulp's run-time dispatch).
+struct Propagation<'a> {
+    ekf: &'a mut Ekf,
+    marked: u64,
+    q_rows: u64,
+}
+
+impl pulp::WithSimd for Propagation<'_> {
+    type Output = bool;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> bool {
+        self.ekf.propagate_body(self.marked, self.q_rows)
+    }
+}
+
 impl Ekf {
     /// P_new = F P Fᵀ + Q (symmetric, as P is); returns whether it is finite. Only the rows
     /// in `marked` of F and `q_rows` of Q (bit i for row i; all rows when n > 64) can have
     /// non-zeros off the diagonal.
     pub(crate) fn propagate_covariance(&mut self, marked: u64, q_rows: u64) -> bool {
+        let arch = self.arch;
+        arch.dispatch(Propagation { ekf: self, marked, q_rows })
+    }
+
+    #[inline(always)]
+    fn propagate_body(&mut self, marked: u64, q_rows: u64) -> bool {
         let (n, ld) = (self.n, self.n4);
         // Classify the rows of F (column-major): a row is general if it has an off-diagonal
         // non-zero (NaN counts as non-zero, so a non-finite F reaches the result).
@@ -101,6 +123,7 @@ impl Ekf {
     /// The structured case where the general rows of F are the leading rows 0..g (e.g. an
     /// attitude block first, then constant or Gauss–Markov states): F_G is a view of F and
     /// every block of P_new is written with contiguous columns.
+    #[inline(always)]
     fn propagate_leading(&mut self, g: usize, q_rows: u64) -> bool {
         let (n, ld) = (self.n, self.n4);
         let (f, p, d) = (&self.f[..ld * n], &self.p[..ld * n], &self.f_diag[..n]);
