@@ -48,7 +48,7 @@ pub(crate) enum BlockOut {
     Gated(f64),
     /// S not positive definite; nothing changed.
     NotPositiveDefinite,
-    /// The NIS is not a number; nothing changed.
+    /// The innovation or the NIS is not a number (or the innovation infinite); nothing changed.
     NonFinite,
 }
 
@@ -202,6 +202,11 @@ fn block<const M: usize, const C: usize, const FMA: bool>(blk: SmallBlock<'_>) -
         }
     }
     let Some(s_inv) = inverse::<M>(&s) else { return BlockOut::NotPositiveDefinite };
+    // S is finite here, hence so are H and R (a non-finite entry of either reaches S); a
+    // non-finite y shows in ỹ.
+    if !innov.iter().all(|v| v.is_finite()) {
+        return BlockOut::NonFinite;
+    }
     // z = S⁻¹ ỹ, NIS = ỹᵀ z.
     let mut z = [0.0; M];
     let mut nis = 0.0;

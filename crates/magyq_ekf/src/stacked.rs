@@ -8,7 +8,7 @@
 
 use std::ops::DerefMut;
 
-use crate::block_kernel::BlockOut;
+use crate::block_kernel::{BlockOut, MAX_N4, MAX_ROWS};
 use crate::dense::all_finite;
 use crate::engine::Ekf;
 use crate::error::{EkfError, Fail};
@@ -94,8 +94,12 @@ impl Ekf {
             self.blocks.push((i, row, m, cols));
             row += m;
         }
-        // One finiteness check of everything; only on failure find the culprit blocks.
-        if !(all_finite(&self.y[..l])
+        // The small-block kernel refuses a block with a non-finite y, H or R before P is
+        // touched, and the culprit is named then; the scalar rows need their inputs checked
+        // first: one check of everything, and only on failure find the culprit blocks.
+        let small = self.n4 <= MAX_N4 && self.blocks.iter().all(|&(_, _, m, _)| m <= MAX_ROWS);
+        if !small
+            && !(all_finite(&self.y[..l])
             && all_finite(&self.h[..l * n])
             && all_finite(&self.r[..l * l]))
         {
@@ -127,10 +131,15 @@ impl Ekf {
                     rep.nis = nis;
                     UpdateOutcome::Gated
                 }
-                BlockOut::NotPositiveDefinite => {
-                    UpdateOutcome::Refused(Refusal::NotPositiveDefinite)
-                }
-                BlockOut::NonFinite => UpdateOutcome::Refused(Refusal::NonFiniteState),
+                refused => UpdateOutcome::Refused(
+                    match non_finite_block(&self.y, &self.h, &self.r, n, l, r0, m) {
+                        Some(what) => Refusal::NonFiniteInput(what),
+                        None if refused == BlockOut::NotPositiveDefinite => {
+                            Refusal::NotPositiveDefinite
+                        }
+                        None => Refusal::NonFiniteState,
+                    },
+                ),
             };
             if rep.outcome == UpdateOutcome::Applied {
                 self.blocks[applied] = (i, r0, m, cols);
