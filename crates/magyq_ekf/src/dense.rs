@@ -32,6 +32,27 @@ pub(crate) fn all_finite(s: &[f64]) -> bool {
 /// `a ← ½(a + aᵀ)` for n × n column-major `a` with leading dimension `ld` (exactly
 /// symmetric result); returns whether it is finite.
 pub(crate) fn symmetrize(a: &mut [f64], n: usize, ld: usize) -> bool {
+    pulp::Arch::new().dispatch(Symmetrize { a, n, ld })
+}
+
+/// [`symmetrize`] compiled for the CPU's vector instructions (pulp's run-time dispatch).
+struct Symmetrize<'a> {
+    a: &'a mut [f64],
+    n: usize,
+    ld: usize,
+}
+
+impl pulp::WithSimd for Symmetrize<'_> {
+    type Output = bool;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> bool {
+        symmetrize_body(self.a, self.n, self.ld)
+    }
+}
+
+#[inline(always)]
+fn symmetrize_body(a: &mut [f64], n: usize, ld: usize) -> bool {
     let a = &mut a[..ld * n];
     for j in 0..n {
         for i in j + 1..n {
