@@ -174,7 +174,7 @@ fn block<const M: usize, const C: usize, const FMA: bool>(blk: SmallBlock<'_>) -
             }
         }
     }
-    let flat: [[f64; 4 * W]; M] = std::array::from_fn(|i| {
+    let flat: [[f64; MAX_N4]; M] = std::array::from_fn(|i| {
         std::array::from_fn(|e| if e < W * C { b[i][e / W][e % W] } else { 0.0 })
     });
 
@@ -255,10 +255,10 @@ fn block<const M: usize, const C: usize, const FMA: bool>(blk: SmallBlock<'_>) -
         }
         *d = v;
     }
-    let kf: [[f64; 4 * W]; M] = std::array::from_fn(|i| {
+    let kf: [[f64; MAX_N4]; M] = std::array::from_fn(|i| {
         std::array::from_fn(|e| if e < W * C { k[i][e / W][e % W] } else { 0.0 })
     });
-    let wf: [[f64; 4 * W]; M] = std::array::from_fn(|i| {
+    let wf: [[f64; MAX_N4]; M] = std::array::from_fn(|i| {
         std::array::from_fn(|e| if e < W * C { w[i][e / W][e % W] } else { 0.0 })
     });
     // Pw += K Wᵀ − B Kᵀ, column by column, in passes of `per` rows (k and b of a pass stay in
