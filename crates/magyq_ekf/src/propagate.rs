@@ -140,7 +140,11 @@ impl Ekf {
         let q = &self.q[..ld * n];
         let marked = |i: usize| n > 64 || q_rows >> i & 1 == 1;
         let qs = |i: usize, j: usize| {
-            if marked(i) || marked(j) { 0.5 * (q[j * ld + i] + q[i * ld + j]) } else { q[j * ld + i] }
+            if marked(i) || marked(j) {
+                0.5 * (q[j * ld + i] + q[i * ld + j])
+            } else {
+                q[j * ld + i]
+            }
         };
         let plain_below = n <= 64 && q_rows >> g == 0;
         let out = &mut self.p_new[..ld * n];
@@ -151,7 +155,9 @@ impl Ekf {
                 *o = tv * dj + qs(i, j);
             }
             if plain_below {
-                for (((o, &pv), &qv), &di) in o[g..].iter_mut().zip(&pc[g..n]).zip(&qc[g..]).zip(&d[g..]) {
+                for (((o, &pv), &qv), &di) in
+                    o[g..].iter_mut().zip(&pc[g..n]).zip(&qc[g..]).zip(&d[g..])
+                {
                     *o = di * dj * pv + qv;
                 }
             } else {

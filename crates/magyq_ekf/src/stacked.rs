@@ -98,11 +98,10 @@ impl Ekf {
         // touched, and the culprit is named then; the scalar rows need their inputs checked
         // first: one check of everything, and only on failure find the culprit blocks.
         let small = self.n4 <= MAX_N4 && self.blocks.iter().all(|&(_, _, m, _)| m <= MAX_ROWS);
-        if !small
-            && !(all_finite(&self.y[..l])
-            && all_finite(&self.h[..l * n])
-            && all_finite(&self.r[..l * l]))
-        {
+        let inputs_finite = || {
+            all_finite(&self.y[..l]) && all_finite(&self.h[..l * n]) && all_finite(&self.r[..l * l])
+        };
+        if !small && !inputs_finite() {
             let mut b = 0;
             while b < self.blocks.len() {
                 let (i, r0, m, _) = self.blocks[b];
