@@ -15,10 +15,11 @@
 //! (I − K H) P (I − K H)ᵀ + K R Kᵀ for any K), gated on ỹᵀ S⁻¹ ỹ before P is touched. Larger
 //! blocks are applied as scalar rows (R decorrelated by its Cholesky factor when not diagonal),
 //! each P⁺ = P − k bᵀ − b kᵀ + s k kᵀ (b = P h, s = hᵀ P h + r), with the block NIS the sum of
-//! the rows' ỹ² / s. P is symmetrised once per update; only the non-zero columns of H are
-//! touched. [`Ekf::update_stacked`] applies several measurement models at one
-//! linearisation point with per-block gating. Propagation (faer products) skips the products
-//! for diagonal rows of F (constant and Gauss–Markov states).
+//! the rows' ỹ² / s. P is symmetrised once per update; only the columns of H the model wrote
+//! are touched ([`MatWriter`] records what it wrote). [`Ekf::update_stacked`] applies several
+//! measurement models at one linearisation point with per-block gating. Propagation (faer
+//! products) skips the products for diagonal rows of F (constant and Gauss–Markov states).
+//! P, F and Q are stored with the leading dimension padded to a multiple of four.
 
 mod block_kernel;
 mod dense;

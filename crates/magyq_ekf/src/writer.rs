@@ -173,3 +173,48 @@ impl MatWriter<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Matrix2x3;
+
+    fn footprint(nrows: usize, ncols: usize, write: impl FnOnce(&mut MatWriter<'_>)) -> Footprint {
+        let mut data = vec![0.0; nrows * ncols];
+        let mut w = MatWriter::new(&mut data, nrows, ncols, nrows);
+        write(&mut w);
+        w.footprint()
+    }
+
+    #[test]
+    fn bit_ranges_stop_at_64() {
+        assert_eq!(bits(0, 0), 0);
+        assert_eq!(bits(2, 3), 0b11100);
+        assert_eq!(bits(60, 10), 0xf << 60);
+        assert_eq!(bits(0, 64), u64::MAX);
+        assert_eq!(bits(64, 3), 0);
+    }
+
+    #[test]
+    fn each_write_records_its_columns_and_off_diagonal_rows() {
+        let f = footprint(8, 8, |w| w.set_diagonal_block(2, &[1.0, 2.0, 3.0]));
+        assert_eq!(f, Footprint { cols: 0b11100, off_diagonal_rows: 0 });
+        let f = footprint(8, 8, |w| w.set_block(1, 4, &Matrix2x3::repeat(1.0)));
+        assert_eq!(f, Footprint { cols: 0b111_0000, off_diagonal_rows: 0b110 });
+        let f = footprint(8, 8, |w| {
+            w.set(3, 3, 1.0);
+            w.add(5, 5, 1.0);
+        });
+        assert_eq!(f, Footprint { cols: 0b10_1000, off_diagonal_rows: 0 });
+        let f = footprint(8, 8, |w| w.add(6, 1, 1.0));
+        assert_eq!(f, Footprint { cols: 0b10, off_diagonal_rows: 0b100_0000 });
+        let f = footprint(8, 8, |w| w.set_identity_block(0, 0, 3, 2.0));
+        assert_eq!(f, Footprint { cols: 0b111, off_diagonal_rows: 0 });
+        let f = footprint(8, 8, |w| w.set_identity_block(4, 0, 2, 2.0));
+        assert_eq!(f, Footprint { cols: 0b11, off_diagonal_rows: 0b11_0000 });
+        // A 1 × 1 block on the diagonal is a diagonal write; off it, it marks its row.
+        let one = nalgebra::Matrix1::new(1.0);
+        assert_eq!(footprint(8, 8, |w| w.set_block(2, 2, &one)).off_diagonal_rows, 0);
+        assert_eq!(footprint(8, 8, |w| w.add_block(2, 3, &one)).off_diagonal_rows, 0b100);
+    }
+}
