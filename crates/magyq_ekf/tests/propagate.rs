@@ -13,8 +13,8 @@ impl Lcg {
     }
 }
 
-fn check(n: usize, diagonal_rows: &[usize], seed: u64) {
-    let mut rng = Lcg(seed);
+/// An engine over a vector state of `n` with a random positive definite P (returned too).
+fn engine_with_random_p(n: usize, rng: &mut Lcg) -> (Ekf, DMatrix<f64>) {
     let layout = StateLayout::new().with_block("v", BlockKind::Vector, n).unwrap();
     let mut e = Ekf::new(layout, 1);
     let l = DMatrix::from_fn(n, n, |_, _| rng.sym());
@@ -24,6 +24,12 @@ fn check(n: usize, diagonal_rows: &[usize], seed: u64) {
             e.set_p_entry(i, j, p0[(i, j)]);
         }
     }
+    (e, p0)
+}
+
+fn check(n: usize, diagonal_rows: &[usize], seed: u64) {
+    let mut rng = Lcg(seed);
+    let (mut e, p0) = engine_with_random_p(n, &mut rng);
     let f = DMatrix::from_fn(n, n, |i, j| {
         if diagonal_rows.contains(&i) {
             if i == j { 0.9 + 0.1 * rng.sym() } else { 0.0 }
@@ -90,15 +96,7 @@ fn identity_f_keeps_p_plus_q() {
 fn block_written_f_and_asymmetric_q_match_dense() {
     let mut rng = Lcg(77);
     for (n, g) in [(11, 4), (10, 3), (6, 1), (12, 4)] {
-        let layout = StateLayout::new().with_block("v", BlockKind::Vector, n).unwrap();
-        let mut e = Ekf::new(layout, 1);
-        let l = DMatrix::from_fn(n, n, |_, _| rng.sym());
-        let p0 = &l * l.transpose() + DMatrix::identity(n, n) * 0.1;
-        for i in 0..n {
-            for j in 0..=i {
-                e.set_p_entry(i, j, p0[(i, j)]);
-            }
-        }
+        let (mut e, p0) = engine_with_random_p(n, &mut rng);
         let lead = DMatrix::from_fn(g, n - 1, |i, j| f64::from(u8::from(i == j)) + 0.3 * rng.sym());
         let diag: Vec<f64> = (g..n).map(|_| 0.9 + 0.1 * rng.sym()).collect();
         let q_lead = DMatrix::from_fn(g, n, |_, _| 0.01 * rng.sym());
