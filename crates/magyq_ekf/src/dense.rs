@@ -29,13 +29,12 @@ pub(crate) fn all_finite(s: &[f64]) -> bool {
     s.iter().fold(0u64, |acc, &v| acc | nonfinite_bit(v)) >> 63 == 0
 }
 
-/// `a ← ½(a + aᵀ)` for n × n column-major `a` with leading dimension `ld` (exactly
-/// symmetric result); returns whether it is finite.
-pub(crate) fn symmetrize(a: &mut [f64], n: usize, ld: usize) -> bool {
-    pulp::Arch::new().dispatch(Symmetrize { a, n, ld })
+/// [`symmetrize`] compiled for the CPU's vector instructions, `arch` being the engine's
+/// run-time dispatch (for callers not already inside it).
+pub(crate) fn symmetrize_dispatched(arch: pulp::Arch, a: &mut [f64], n: usize, ld: usize) -> bool {
+    arch.dispatch(Symmetrize { a, n, ld })
 }
 
-/// [`symmetrize`] compiled for the CPU's vector instructions (pulp's run-time dispatch).
 struct Symmetrize<'a> {
     a: &'a mut [f64],
     n: usize,
@@ -47,12 +46,14 @@ impl pulp::WithSimd for Symmetrize<'_> {
 
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _simd: S) -> bool {
-        symmetrize_body(self.a, self.n, self.ld)
+        symmetrize(self.a, self.n, self.ld)
     }
 }
 
+/// `a ← ½(a + aᵀ)` for n × n column-major `a` with leading dimension `ld` (exactly
+/// symmetric result); returns whether it is finite.
 #[inline(always)]
-fn symmetrize_body(a: &mut [f64], n: usize, ld: usize) -> bool {
+pub(crate) fn symmetrize(a: &mut [f64], n: usize, ld: usize) -> bool {
     let a = &mut a[..ld * n];
     for j in 0..n {
         for i in j + 1..n {

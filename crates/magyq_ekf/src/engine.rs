@@ -52,7 +52,7 @@ pub struct Ekf {
     /// Column indices and values of the non-zeros of one row of H.
     pub(crate) nz_idx: Vec<usize>,
     pub(crate) nz_val: Vec<f64>,
-    /// Values of a small block's rows at its non-zero columns (3 per column).
+    /// Values of a small block's rows at the columns its model wrote (3 per column).
     pub(crate) nz_blk: Vec<f64>,
     /// Scratch of a scalar row (b, k, v; 3 × n4) for large n.
     pub(crate) kb: Vec<f64>,

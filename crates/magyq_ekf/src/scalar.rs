@@ -13,7 +13,7 @@
 //! (the attitude updates touch few state columns).
 
 use crate::block_kernel::{BlockOut, MAX_N4, MAX_ROWS, SmallBlock};
-use crate::dense::{all_finite, symmetrize};
+use crate::dense::{all_finite, symmetrize_dispatched};
 use crate::engine::Ekf;
 use crate::error::Fail;
 use crate::row_kernel::Rows;
@@ -50,17 +50,18 @@ impl Ekf {
     /// `p_new` ← ½(Pw + Pwᵀ) (exactly symmetric; Pw becomes scratch); returns whether it is
     /// finite.
     pub(crate) fn store_working(&mut self) -> bool {
-        let ok = symmetrize(&mut self.pw, self.n, self.n4);
+        let ok = symmetrize_dispatched(self.arch, &mut self.pw, self.n, self.n4);
         std::mem::swap(&mut self.pw, &mut self.p_new);
         ok
     }
 
     /// Applies rows `row..row + m` of y, H and R (leading dimension `ld`) to Pw and `dx` as
-    /// one block, gated on `gate`; `cols` marks the columns of H that may be non-zero. Unless the outcome is `Applied`, Pw and `dx` are unchanged.
+    /// one block, gated on `gate`; `cols` marks the columns of H the model wrote (H is zero
+    /// elsewhere). Unless the outcome is `Applied`, Pw and `dx` are unchanged.
     ///
     /// Blocks of up to three rows (n ≤ 12) are applied at once (the NIS is known before Pw is
-    /// touched); larger ones (or n > 12) as scalar rows from a checkpoint. Overwrites the block's rows of
-    /// y and H in the second case when R is not diagonal.
+    /// touched); larger ones (or n > 12) as scalar rows from a checkpoint. Overwrites the
+    /// block's rows of y and H in the second case when R is not diagonal.
     pub(crate) fn apply_block(
         &mut self,
         row: usize,

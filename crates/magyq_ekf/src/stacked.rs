@@ -28,7 +28,8 @@ impl Ekf {
     ///   ([`Ekf::update`]'s algebra), all linearised at x̂. A block is χ² gated on its NIS given
     ///   the blocks applied before it (exactly what it would see in a sequential run of linear
     ///   models); a gated block leaves x̂, P and δx as they were and is reported `Gated`, a
-    ///   block whose innovation covariance is not positive definite likewise `Refused`. Reports carry the NIS.
+    ///   block whose innovation covariance is not positive definite likewise `Refused`.
+    ///   Reports carry the NIS.
     /// * Then one retraction x̂ ⊕ δx.
     ///
     /// The total of all models' `dim()` must not exceed [`Ekf::max_stacked_rows`] and each
