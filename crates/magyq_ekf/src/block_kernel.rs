@@ -261,27 +261,22 @@ fn block<const M: usize, const C: usize, const FMA: bool>(blk: SmallBlock<'_>) -
     let wf: [[f64; MAX_N4]; M] = std::array::from_fn(|i| {
         std::array::from_fn(|e| if e < W * C { w[i][e / W][e % W] } else { 0.0 })
     });
-    // Pw += K Wᵀ − B Kᵀ, column by column, in passes of `per` rows (k and b of a pass stay in
-    // registers: 2 · per · C ≤ 12 of the 16 vector registers).
-    let per = (6 / C).clamp(1, M);
+    // Pw += K Wᵀ − B Kᵀ, column by column in one pass over Pw (at M = 3, C = 3 the k and b
+    // that do not fit the 16 vector registers are reloaded from L1, which measured cheaper than
+    // a second pass over Pw).
     let cols = pw[..n4 * n].as_chunks_mut::<W>().0.as_chunks_mut::<C>().0;
-    let mut i0 = 0;
-    while i0 < M {
-        let i1 = (i0 + per).min(M);
-        for (l, col) in cols.iter_mut().enumerate() {
-            let mut acc = *col;
-            for i in i0..i1 {
-                let (wl, kl) = (wf[i][l], kf[i][l]);
-                for c in 0..C {
-                    for t in 0..W {
-                        acc[c][t] =
-                            madd::<FMA>(k[i][c][t], wl, madd::<FMA>(-b[i][c][t], kl, acc[c][t]));
-                    }
+    for (l, col) in cols.iter_mut().enumerate() {
+        let mut acc = *col;
+        for i in 0..M {
+            let (wl, kl) = (wf[i][l], kf[i][l]);
+            for c in 0..C {
+                for t in 0..W {
+                    acc[c][t] =
+                        madd::<FMA>(k[i][c][t], wl, madd::<FMA>(-b[i][c][t], kl, acc[c][t]));
                 }
             }
-            *col = acc;
         }
-        i0 = i1;
+        *col = acc;
     }
     BlockOut::Applied(nis)
 }
