@@ -26,6 +26,7 @@ mod dense;
 mod engine;
 mod error;
 mod layout;
+mod lead_kernel;
 mod model;
 pub mod numdiff;
 mod propagate;

@@ -13,6 +13,7 @@ use faer::linalg::matmul::matmul;
 use crate::SEQ;
 use crate::dense::{all_finite, symmetrize, view, view_ld, view_mut, view_mut_ld};
 use crate::engine::Ekf;
+use crate::lead_kernel::{self, Lead};
 
 /// `f_slot` entry of a diagonal row.
 const DIAGONAL: usize = usize::MAX;
@@ -31,8 +32,8 @@ impl pulp::WithSimd for Propagation<'_> {
     type Output = bool;
 
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) -> bool {
-        self.ekf.propagate_body(self.marked, self.q_rows)
+    fn with_simd<S: pulp::Simd>(self, simd: S) -> bool {
+        self.ekf.propagate_body(simd, self.marked, self.q_rows)
     }
 }
 
@@ -46,15 +47,24 @@ impl Ekf {
     }
 
     #[inline(always)]
-    fn propagate_body(&mut self, marked: u64, q_rows: u64) -> bool {
+    fn propagate_body<S: pulp::Simd>(&mut self, _simd: S, marked: u64, q_rows: u64) -> bool {
         let (n, ld) = (self.n, self.n4);
-        // Classify the rows of F (column-major): a row is general if it has an off-diagonal
-        // non-zero (NaN counts as non-zero, so a non-finite F reaches the result).
+        // A row of F (column-major) is general if it has an off-diagonal non-zero (NaN counts
+        // as non-zero, so a non-finite F reaches the result).
         let f = &self.f[..ld * n];
+        let general = |i: usize| {
+            (n > 64 || marked >> i & 1 == 1)
+                && (0..n).any(|j| j != i && f[j * ld + i].to_bits() & !SIGN != 0)
+        };
+        if ld <= lead_kernel::MAX_N4 && !(lead_kernel::LEAD..n).any(general) {
+            let (p, q, out) = (&self.p, &mut self.q, &mut self.p_new);
+            let lead = Lead { p, f, q, out, n, n4: ld, q_rows };
+            // With the features enabled here (x86-v3 at most), four f64 lanes means AVX2 + FMA.
+            return if S::F64_LANES >= 4 { lead.run::<true>() } else { lead.run::<false>() };
+        }
         for (i, (di, gi)) in self.f_diag[..n].iter_mut().zip(&mut self.f_general[..n]).enumerate() {
             *di = f[i * ld + i];
-            *gi = (n > 64 || marked >> i & 1 == 1)
-                && (0..n).any(|j| j != i && f[j * ld + i].to_bits() & !SIGN != 0);
+            *gi = general(i);
         }
         let general = &self.f_general[..n];
         let (rows, slot) = (&mut self.f_rows, &mut self.f_slot[..n]);

@@ -65,6 +65,8 @@ fn structured_propagation_matches_dense() {
         (5, vec![]),                 // dense
         (1, vec![0]),
         (9, vec![2]),
+        (8, vec![0, 2, 4, 5, 6, 7]), // general rows 1 and 3 only (the small-filter kernel)
+        (3, vec![1]),                // fewer states than one group of four
     ] {
         for _ in 0..5 {
             check(n, &rows, seed);
