@@ -51,9 +51,33 @@ impl pulp::WithSimd for Symmetrize<'_> {
 }
 
 /// `a ← ½(a + aᵀ)` for n × n column-major `a` with leading dimension `ld` (exactly
-/// symmetric result); returns whether it is finite.
+/// symmetric result); returns whether it is finite. The sizes of the small filters
+/// (n ≤ 12 with the padded `ld`) are compiled with n fixed (unrolled, no bounds checks).
 #[inline(always)]
 pub(crate) fn symmetrize(a: &mut [f64], n: usize, ld: usize) -> bool {
+    macro_rules! fixed {
+        ($(($n:literal, $ld:literal)),*) => {
+            match (n, ld) {
+                $(($n, $ld) => symmetrize_fixed::<$n, $ld>(a),)*
+                _ => symmetrize_loop(a, n, ld),
+            }
+        };
+    }
+    #[rustfmt::skip]
+    fixed!((1, 4), (2, 4), (3, 4), (4, 4), (5, 8), (6, 8), (7, 8), (8, 8), (9, 12), (10, 12),
+        (11, 12), (12, 12));
+    all_finite(&a[..ld * n])
+}
+
+/// [`symmetrize`] with the size fixed at compile time.
+#[inline(always)]
+fn symmetrize_fixed<const N: usize, const LD: usize>(a: &mut [f64]) {
+    symmetrize_loop(&mut a[..LD * N], N, LD);
+}
+
+/// The entry-by-entry `a ← ½(a + aᵀ)`.
+#[inline(always)]
+fn symmetrize_loop(a: &mut [f64], n: usize, ld: usize) {
     let a = &mut a[..ld * n];
     for j in 0..n {
         for i in j + 1..n {
@@ -63,7 +87,6 @@ pub(crate) fn symmetrize(a: &mut [f64], n: usize, ld: usize) -> bool {
             a[upper] = v;
         }
     }
-    all_finite(a)
 }
 
 /// Read view of an r × c column-major matrix with column stride `ld` (≥ r) at the start of `s`.
@@ -78,4 +101,40 @@ pub(crate) fn view_ld(s: &[f64], r: usize, c: usize, ld: usize) -> MatRef<'_, f6
 pub(crate) fn view_mut_ld(s: &mut [f64], r: usize, c: usize, ld: usize) -> MatMut<'_, f64> {
     let len = if c == 0 { 0 } else { (c - 1) * ld + r };
     MatMut::from_column_major_slice_with_stride_mut(&mut s[..len], r, c, ld)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every size (fixed or not) gives ½(a + aᵀ) with untouched padding; a NaN is reported.
+    #[test]
+    fn symmetrize_every_size() {
+        let mut seed = 3u64;
+        let mut rnd = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64) / ((1u64 << 53) as f64) - 0.5
+        };
+        for n in 1..=14usize {
+            for ld in [n, n.next_multiple_of(4)] {
+                let mut a = vec![0.0; ld * n];
+                for j in 0..n {
+                    for i in 0..n {
+                        a[j * ld + i] = rnd();
+                    }
+                }
+                let mut s = a.clone();
+                assert!(symmetrize(&mut s, n, ld), "n {n} ld {ld}");
+                for j in 0..n {
+                    for i in 0..n {
+                        let want = 0.5 * (a[j * ld + i] + a[i * ld + j]);
+                        assert_eq!(s[j * ld + i], want, "n {n} ld {ld} ({i}, {j})");
+                    }
+                    assert!(s[j * ld + n..(j + 1) * ld].iter().all(|&v| v == 0.0), "n {n}");
+                }
+                s[(n - 1) * ld] = f64::NAN;
+                assert!(!symmetrize(&mut s, n, ld), "n {n} ld {ld}");
+            }
+        }
+    }
 }

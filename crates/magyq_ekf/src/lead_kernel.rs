@@ -68,29 +68,37 @@ impl Lead<'_> {
         let fc = f.as_chunks::<W>().0.as_chunks::<C>().0;
         let pc = p.as_chunks::<W>().0.as_chunks::<C>().0;
         let qc = q.as_chunks::<W>().0.as_chunks::<C>().0;
+        // F_G's columns and d = diag(F), zero past n.
+        let mut fg = [[0.0; W]; MAX_N4];
         let mut d = [[0.0; W]; C];
-        for k in 0..n {
-            d[k / W][k % W] = f[k * n4 + k];
+        for (k, (g, col)) in fg.iter_mut().zip(fc).enumerate() {
+            *g = col[0];
+            d[k / W][k % W] = col[k / W][k % W];
         }
-        // T[:, j] = Σₖ F_G[:, k] Pₖⱼ and U[:, b] = Σⱼ T[:, j] F_G[b, j].
+        // T[:, j] = Σₖ F_G[:, k] Pₖⱼ and U[:, b] = Σⱼ T[:, j] F_G[b, j] (k ascending; the
+        // padding rows of P are zero).
         let mut t = [[0.0; W]; MAX_N4];
         let mut u = [[0.0; W]; W];
-        for (j, (tj, fj)) in t[..n].iter_mut().zip(fc).enumerate() {
+        for ((tj, pj), fj) in t.iter_mut().zip(pc).zip(&fg) {
             let mut acc = [0.0; W];
-            for (fk, &pv) in fc.iter().zip(&p[j * n4..j * n4 + n]) {
-                for l in 0..W {
-                    acc[l] = madd::<FMA>(fk[0][l], pv, acc[l]);
+            for c in 0..C {
+                for e in 0..W {
+                    let (fk, pv) = (&fg[c * W + e], pj[c][e]);
+                    for l in 0..W {
+                        acc[l] = madd::<FMA>(fk[l], pv, acc[l]);
+                    }
                 }
             }
             *tj = acc;
-            for (b, ub) in u.iter_mut().enumerate() {
-                let fv = fj[0][b];
+            for (ub, &fv) in u.iter_mut().zip(fj) {
                 for l in 0..W {
                     ub[l] = madd::<FMA>(acc[l], fv, ub[l]);
                 }
             }
         }
+        // Columns j ≥ 4; their first group is kept (zero past n) for the mirror below.
         let oc = out.as_chunks_mut::<W>().0.as_chunks_mut::<C>().0;
+        let mut g0 = [[0.0; W]; MAX_N4];
         for (j, ((o, pj), qj)) in oc.iter_mut().zip(pc).zip(qc).enumerate().skip(LEAD) {
             let dj = d[j / W][j % W];
             let mut v = [[0.0; W]; C];
@@ -102,18 +110,31 @@ impl Lead<'_> {
                     v[c][l] = madd::<FMA>(d[c][l] * dj, pj[c][l], qj[c][l]);
                 }
             }
+            g0[j] = v[0];
             *o = v;
         }
-        let lead = LEAD.min(n);
-        for j in 0..lead {
-            for i in 0..lead {
-                oc[j][0][i] = 0.5 * (u[j][i] + u[i][j]) + 0.5 * (qc[j][0][i] + qc[i][0][j]);
+        // The leading 4 × 4 block, and rows ≥ 4 of the first four columns as the mirror of
+        // those columns' rows.
+        let lead =
+            |i: usize, j: usize| 0.5 * (u[j][i] + u[i][j]) + 0.5 * (qc[j][0][i] + qc[i][0][j]);
+        if n >= LEAD {
+            for j in 0..LEAD {
+                let mut v = [[0.0; W]; C];
+                for i in 0..W {
+                    v[0][i] = lead(i, j);
+                }
+                for c in 1..C {
+                    for e in 0..W {
+                        v[c][e] = g0[c * W + e][j];
+                    }
+                }
+                oc[j] = v;
             }
-        }
-        // Rows ≥ 4 of the first four columns mirror those columns' rows.
-        for j in 0..lead {
-            for i in LEAD..n {
-                out[j * n4 + i] = out[i * n4 + j];
+        } else {
+            for j in 0..n {
+                for i in 0..n {
+                    oc[j][0][i] = lead(i, j);
+                }
             }
         }
         crate::dense::all_finite(out)
