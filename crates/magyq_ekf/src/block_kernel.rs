@@ -30,6 +30,7 @@ pub(crate) struct SmallBlock<'a> {
     pub ld: usize,
     pub row: usize,
     pub m: usize,
+    /// δx, padded to n4 (the padding stays zero).
     pub dx: &'a mut [f64],
     pub gate: Option<f64>,
     /// Columns of H the model wrote (bit j for column j; H is zero elsewhere), n ≤ 64.
@@ -248,12 +249,15 @@ fn block<const M: usize, const C: usize, const FMA: bool>(blk: SmallBlock<'_>) -
             }
         }
     }
-    for (e, d) in dx[..n].iter_mut().enumerate() {
-        let mut v = *d;
-        for i in 0..M {
-            v = madd::<FMA>(flat[i][e], z[i], v);
+    let dxc = dx[..n4].as_chunks_mut::<W>().0;
+    for c in 0..C {
+        for t in 0..W {
+            let mut v = dxc[c][t];
+            for i in 0..M {
+                v = madd::<FMA>(b[i][c][t], z[i], v);
+            }
+            dxc[c][t] = v;
         }
-        *d = v;
     }
     let kf: [[f64; MAX_N4]; M] = std::array::from_fn(|i| {
         std::array::from_fn(|e| if e < W * C { k[i][e / W][e % W] } else { 0.0 })
@@ -366,7 +370,7 @@ mod tests {
         gate: Option<f64>,
         variant: usize,
     ) -> (BlockOut, Vec<f64>, Vec<f64>) {
-        let (mut pw, mut dx) = (pw0.to_vec(), vec![0.0; n]);
+        let (mut pw, mut dx) = (pw0.to_vec(), vec![0.0; n4]);
         let (mut nz_idx, mut nz_val) = (vec![0; n], vec![0.0; n * MAX_ROWS]);
         let blk = SmallBlock {
             pw: &mut pw,
@@ -389,6 +393,8 @@ mod tests {
             1 => blk.sized::<false>(),
             _ => blk.apply(pulp::Arch::new()),
         };
+        assert!(dx[n..].iter().all(|&v| v == 0.0), "dx padding");
+        dx.truncate(n);
         (out, pw, dx)
     }
 

@@ -64,7 +64,8 @@ pub struct Ekf {
     pub(crate) pw_ck: Vec<f64>,
     /// The instruction set of the update kernels, detected once.
     pub(crate) arch: pulp::Arch,
-    /// Accumulated correction δx of the update, and its checkpoint before a stacked block.
+    /// Accumulated correction δx of the update (padded to n4; the padding stays zero), and
+    /// its checkpoint before a stacked block.
     pub(crate) dx: Vec<f64>,
     pub(crate) dx_ck: Vec<f64>,
     /// Row blocks of a stacked update: (model index, first row, rows, columns of H written).
@@ -128,8 +129,8 @@ impl Ekf {
             pw: vec![0.0; n4 * n],
             pw_ck: vec![0.0; n4 * n],
             arch: pulp::Arch::new(),
-            dx: vec![0.0; n],
-            dx_ck: vec![0.0; n],
+            dx: vec![0.0; n4],
+            dx_ck: vec![0.0; n4],
             blocks: Vec::with_capacity(l),
         }
     }
