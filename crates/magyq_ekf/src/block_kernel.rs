@@ -35,9 +35,6 @@ pub(crate) struct SmallBlock<'a> {
     pub gate: Option<f64>,
     /// Columns of H the model wrote (bit j for column j; H is zero elsewhere), n ≤ 64.
     pub cols: u64,
-    /// Those columns, and the rows' values there (3 per column).
-    pub nz_idx: &'a mut [usize],
-    pub nz_val: &'a mut [f64],
 }
 
 /// What a block did.
@@ -144,28 +141,20 @@ fn inverse<const M: usize>(s: &[[f64; M]; M]) -> Option<[[f64; M]; M]> {
 #[inline(always)]
 #[allow(clippy::needless_range_loop)] // small-matrix algebra reads clearest with (i, j) indices
 fn block<const M: usize, const C: usize, const FMA: bool>(blk: SmallBlock<'_>) -> BlockOut {
-    let SmallBlock { pw, n, n4, h, r, y, ld, row, dx, gate, cols, nz_idx, nz_val, .. } = blk;
-    // The columns the model wrote (the others of H are zero), with the rows' values there.
-    let mut nz = 0;
-    {
-        let vals = nz_val[..n * MAX_ROWS].as_chunks_mut::<MAX_ROWS>().0;
-        let mut left = cols & if n >= 64 { u64::MAX } else { (1u64 << n) - 1 };
-        while left != 0 {
-            let j = left.trailing_zeros() as usize;
-            left &= left - 1;
-            vals[nz][..M].copy_from_slice(&h[j * ld + row..j * ld + row + M]);
-            nz_idx[nz] = j;
-            nz += 1;
-        }
-    }
-    let (idx, hv) = (&nz_idx[..nz], &nz_val[..nz * MAX_ROWS]);
-    let hv = hv.as_chunks::<MAX_ROWS>().0;
+    let SmallBlock { pw, n, n4, h, r, y, ld, row, dx, gate, cols, .. } = blk;
+    // Only the columns the model wrote enter (the others of H are zero); the rows' values
+    // there are read from H in place.
+    let written = cols & if n >= 64 { u64::MAX } else { (1u64 << n) - 1 };
+    let h_at = |j: usize| -> &[f64] { &h[j * ld + row..j * ld + row + M] };
     // B = Pw Hᵀ (row i of the block in b[i]).
     let mut b = [[[0.0; W]; C]; M];
     {
-        let cols = pw[..n4 * n].as_chunks::<W>().0.as_chunks::<C>().0;
-        for (&j, hj) in idx.iter().zip(hv) {
-            let col = &cols[j];
+        let pcols = pw[..n4 * n].as_chunks::<W>().0.as_chunks::<C>().0;
+        let mut left = written;
+        while left != 0 {
+            let j = left.trailing_zeros() as usize;
+            left &= left - 1;
+            let (col, hj) = (&pcols[j], h_at(j));
             for i in 0..M {
                 for c in 0..C {
                     for t in 0..W {
@@ -189,7 +178,11 @@ fn block<const M: usize, const C: usize, const FMA: bool>(blk: SmallBlock<'_>) -
             s[i][j] = 0.5 * (rr(i, j) + rr(j, i));
         }
     }
-    for (&t, ht) in idx.iter().zip(hv) {
+    let mut left = written;
+    while left != 0 {
+        let t = left.trailing_zeros() as usize;
+        left &= left - 1;
+        let ht = h_at(t);
         for i in 0..M {
             innov[i] -= ht[i] * dx[t];
             for j in i..M {
@@ -371,7 +364,6 @@ mod tests {
         variant: usize,
     ) -> (BlockOut, Vec<f64>, Vec<f64>) {
         let (mut pw, mut dx) = (pw0.to_vec(), vec![0.0; n4]);
-        let (mut nz_idx, mut nz_val) = (vec![0; n], vec![0.0; n * MAX_ROWS]);
         let blk = SmallBlock {
             pw: &mut pw,
             n,
@@ -385,8 +377,6 @@ mod tests {
             dx: &mut dx,
             gate,
             cols: u64::MAX,
-            nz_idx: &mut nz_idx,
-            nz_val: &mut nz_val,
         };
         let out = match variant {
             0 => blk.sized::<true>(),

@@ -52,8 +52,6 @@ pub struct Ekf {
     /// Column indices and values of the non-zeros of one row of H.
     pub(crate) nz_idx: Vec<usize>,
     pub(crate) nz_val: Vec<f64>,
-    /// Values of a small block's rows at the columns its model wrote (3 per column).
-    pub(crate) nz_blk: Vec<f64>,
     /// Scratch of a scalar row (b, k, v; 3 × n4) for large n.
     pub(crate) kb: Vec<f64>,
     /// n rounded up to a multiple of 4: leading dimension of the working covariance.
@@ -123,7 +121,6 @@ impl Ekf {
             chol: vec![0.0; mm * mm],
             nz_idx: vec![0; n],
             nz_val: vec![0.0; n],
-            nz_blk: vec![0.0; n * crate::block_kernel::MAX_ROWS],
             kb: vec![0.0; 3 * n4],
             n4,
             pw: vec![0.0; n4 * n],

@@ -84,8 +84,6 @@ impl Ekf {
                 dx: &mut self.dx,
                 gate,
                 cols,
-                nz_idx: &mut self.nz_idx,
-                nz_val: &mut self.nz_blk,
             };
             return blk.apply(self.arch);
         }
