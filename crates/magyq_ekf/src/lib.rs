@@ -17,9 +17,11 @@
 //! each P⁺ = P − k bᵀ − b kᵀ + s k kᵀ (b = P h, s = hᵀ P h + r), with the block NIS the sum of
 //! the rows' ỹ² / s. P is symmetrised once per update; only the columns of H the model wrote
 //! are touched ([`MatWriter`] records what it wrote). [`Ekf::update_stacked`] applies several
-//! measurement models at one linearisation point with per-block gating. Propagation (faer
-//! products) skips the products for diagonal rows of F (constant and Gauss–Markov states).
-//! P, F and Q are stored with the leading dimension padded to a multiple of four.
+//! measurement models at one linearisation point with per-block gating. Propagation skips
+//! the products for diagonal rows of F (constant and Gauss–Markov states): when n ≤ 12 and
+//! only the first four rows of F can be general (every shipped attitude filter), a register
+//! kernel forms T = F_G P and U = T F_Gᵀ in four-lane groups; other structures use faer's
+//! products. P, F and Q are stored with the leading dimension padded to a multiple of four.
 
 mod block_kernel;
 mod dense;
