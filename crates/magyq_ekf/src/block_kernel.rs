@@ -392,11 +392,7 @@ mod tests {
     /// indefinite block changes nothing.
     #[test]
     fn every_variant_matches_the_dense_joseph_update() {
-        let mut seed = 11u64;
-        let mut rnd = move || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64) / ((1u64 << 53) as f64) - 0.5
-        };
+        let mut rnd = crate::test_rng::uniform(11);
         for n in [1usize, 3, 4, 6, 9, 11, 12] {
             for m in 1..=MAX_ROWS {
                 let n4 = n.next_multiple_of(W);

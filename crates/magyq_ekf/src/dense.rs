@@ -110,11 +110,7 @@ mod tests {
     /// Every size (fixed or not) gives ½(a + aᵀ) with untouched padding; a NaN is reported.
     #[test]
     fn symmetrize_every_size() {
-        let mut seed = 3u64;
-        let mut rnd = move || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64) / ((1u64 << 53) as f64) - 0.5
-        };
+        let mut rnd = crate::test_rng::uniform(3);
         for n in 1..=14usize {
             for ld in [n, n.next_multiple_of(4)] {
                 let mut a = vec![0.0; ld * n];

@@ -163,21 +163,16 @@ fn symmetrize_rows(q: &mut [f64], n: usize, ld: usize, rows: u64) {
 mod tests {
     use super::*;
 
-    fn lcg(seed: &mut u64) -> f64 {
-        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        ((*seed >> 11) as f64) / ((1u64 << 53) as f64) - 0.5
-    }
-
     /// Fused and unfused variants equal the dense F P Fᵀ + ½(Q + Qᵀ), exactly symmetric, with
     /// zero padding, for every size, general rows among the first four (leading or not) and an
     /// asymmetric Q written off the diagonal in early and late rows.
     #[test]
     fn both_variants_match_the_dense_product() {
-        let mut seed = 5u64;
+        let mut rnd = crate::test_rng::uniform(5);
         for n in 1..=12usize {
             let n4 = n.next_multiple_of(W);
             for general in [0b1111u64, 0b1010, 0b0001] {
-                let a: Vec<f64> = (0..n * n).map(|_| lcg(&mut seed)).collect();
+                let a: Vec<f64> = (0..n * n).map(|_| rnd()).collect();
                 let pm = |i: usize, j: usize| {
                     (0..n).map(|t| a[t * n + i] * a[t * n + j]).sum::<f64>()
                         + f64::from(u8::from(i == j))
@@ -185,9 +180,9 @@ mod tests {
                 let fm: Vec<f64> = (0..n * n)
                     .map(|e| {
                         let (i, j) = (e % n, e / n);
-                        let diag = 0.9 + 0.1 * lcg(&mut seed);
+                        let diag = 0.9 + 0.1 * rnd();
                         if general >> i & 1 == 1 && j != n - 1 {
-                            f64::from(u8::from(i == j)) + 0.3 * lcg(&mut seed)
+                            f64::from(u8::from(i == j)) + 0.3 * rnd()
                         } else if i == j {
                             diag
                         } else {
@@ -199,7 +194,7 @@ mod tests {
                 let qm: Vec<f64> = (0..n * n)
                     .map(|e| {
                         let (i, j) = (e % n, e / n);
-                        let v = 0.01 * lcg(&mut seed);
+                        let v = 0.01 * rnd();
                         if i == j {
                             0.02 + v
                         } else if q_rows >> i & 1 == 1 {

@@ -37,6 +37,8 @@ mod retract;
 mod row_kernel;
 mod scalar;
 mod stacked;
+#[cfg(test)]
+mod test_rng;
 mod writer;
 
 pub use engine::Ekf;

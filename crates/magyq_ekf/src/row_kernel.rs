@@ -246,11 +246,7 @@ mod tests {
     /// Every variant (registers or scratch, fused or not) computes the same row update.
     #[test]
     fn all_kernel_variants_agree() {
-        let mut seed = 7u64;
-        let mut rnd = move || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64) / ((1u64 << 53) as f64) - 0.5
-        };
+        let mut rnd = crate::test_rng::uniform(7);
         for n in [3usize, 4, 7, 11, 16] {
             let n4 = n.next_multiple_of(W);
             // Pw = A Aᵀ + I (padded), a sparse row, a prior δx.

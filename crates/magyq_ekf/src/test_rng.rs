@@ -1,0 +1,9 @@
+//! A seeded generator for the unit tests (engine-internal).
+
+/// Uniform values in [−½, ½) from a 64-bit LCG started at `seed`.
+pub(crate) fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+    move || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64) / ((1u64 << 53) as f64) - 0.5
+    }
+}
