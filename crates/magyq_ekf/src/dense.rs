@@ -89,6 +89,28 @@ fn symmetrize_loop(a: &mut [f64], n: usize, ld: usize) {
     }
 }
 
+/// Q ← ½(Q + Qᵀ) on the rows `rows` (bit i for row i; every row when n > 64) and their
+/// mirrors: a matrix written off the diagonal only in those rows is then exactly symmetric.
+#[inline(always)]
+pub(crate) fn symmetrize_rows(q: &mut [f64], n: usize, ld: usize, rows: u64) {
+    if n > 64 {
+        symmetrize_loop(q, n, ld);
+        return;
+    }
+    let mut left = rows & if n == 64 { u64::MAX } else { (1u64 << n) - 1 };
+    while left != 0 {
+        let i = left.trailing_zeros() as usize;
+        left &= left - 1;
+        // Pairs with a row before i that is also marked were averaged with that row.
+        for j in (0..n).filter(|&j| j != i && (j > i || rows >> j & 1 == 0)) {
+            let (a, b) = (j * ld + i, i * ld + j);
+            let v = 0.5 * (q[a] + q[b]);
+            q[a] = v;
+            q[b] = v;
+        }
+    }
+}
+
 /// Read view of an r × c column-major matrix with column stride `ld` (≥ r) at the start of `s`.
 #[inline]
 pub(crate) fn view_ld(s: &[f64], r: usize, c: usize, ld: usize) -> MatRef<'_, f64> {

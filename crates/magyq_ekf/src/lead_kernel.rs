@@ -61,7 +61,7 @@ impl Lead<'_> {
         let half_lead = if q_rows >> LEAD == 0 {
             0.5
         } else {
-            symmetrize_rows(&mut q[..len], n, n4, q_rows);
+            crate::dense::symmetrize_rows(&mut q[..len], n, n4, q_rows);
             1.0
         };
         let (p, f, q, out) = (&p[..len], &f[..len], &q[..len], &mut out[..len]);
@@ -138,24 +138,6 @@ impl Lead<'_> {
             }
         }
         crate::dense::all_finite(out)
-    }
-}
-
-/// Q ← ½(Q + Qᵀ) on the rows `rows` (bit i for row i) and their mirrors; elsewhere Q is
-/// diagonal, hence already symmetric.
-#[inline(always)]
-fn symmetrize_rows(q: &mut [f64], n: usize, ld: usize, rows: u64) {
-    let mut left = rows & if n >= 64 { u64::MAX } else { (1u64 << n) - 1 };
-    while left != 0 {
-        let i = left.trailing_zeros() as usize;
-        left &= left - 1;
-        // Pairs with a row before i that is also marked were averaged with that row.
-        for j in (0..n).filter(|&j| j != i && (j > i || rows >> j & 1 == 0)) {
-            let (a, b) = (j * ld + i, i * ld + j);
-            let v = 0.5 * (q[a] + q[b]);
-            q[a] = v;
-            q[b] = v;
-        }
     }
 }
 

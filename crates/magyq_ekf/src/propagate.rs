@@ -11,7 +11,7 @@ use faer::Accum;
 use faer::linalg::matmul::matmul;
 
 use crate::SEQ;
-use crate::dense::{all_finite, symmetrize, view, view_ld, view_mut, view_mut_ld};
+use crate::dense::{all_finite, symmetrize, symmetrize_rows, view, view_ld, view_mut, view_mut_ld};
 use crate::engine::Ekf;
 use crate::lead_kernel::{self, Lead};
 
@@ -147,38 +147,24 @@ impl Ekf {
         // and their mirrors; elsewhere Q is diagonal and already symmetric). Columns j ≥ g:
         // rows < g are T[:, j] dⱼ, rows ≥ g the scaled P (symmetric, as P is); the general ×
         // general block is ½(U + Uᵀ); rows ≥ g of the columns j < g mirror those columns' rows.
+        symmetrize_rows(&mut self.q[..ld * n], n, ld, q_rows);
         let q = &self.q[..ld * n];
-        let marked = |i: usize| n > 64 || q_rows >> i & 1 == 1;
-        let qs = |i: usize, j: usize| {
-            if marked(i) || marked(j) {
-                0.5 * (q[j * ld + i] + q[i * ld + j])
-            } else {
-                q[j * ld + i]
-            }
-        };
-        let plain_below = n <= 64 && q_rows >> g == 0;
         let out = &mut self.p_new[..ld * n];
         for j in g..n {
             let dj = d[j];
             let (o, qc, pc) = (&mut out[j * ld..j * ld + n], &q[j * ld..j * ld + n], &p[j * ld..]);
-            for (i, (o, &tv)) in o[..g].iter_mut().zip(&t[j * g..(j + 1) * g]).enumerate() {
-                *o = tv * dj + qs(i, j);
+            for ((o, &tv), &qv) in o[..g].iter_mut().zip(&t[j * g..(j + 1) * g]).zip(qc) {
+                *o = tv * dj + qv;
             }
-            if plain_below {
-                for (((o, &pv), &qv), &di) in
-                    o[g..].iter_mut().zip(&pc[g..n]).zip(&qc[g..]).zip(&d[g..])
-                {
-                    *o = di * dj * pv + qv;
-                }
-            } else {
-                for i in g..n {
-                    o[i] = d[i] * dj * pc[i] + qs(i, j);
-                }
+            for (((o, &pv), &qv), &di) in
+                o[g..].iter_mut().zip(&pc[g..n]).zip(&qc[g..]).zip(&d[g..])
+            {
+                *o = di * dj * pv + qv;
             }
         }
         for j in 0..g {
             for i in 0..g {
-                out[j * ld + i] = 0.5 * (u[j * g + i] + u[i * g + j]) + qs(i, j);
+                out[j * ld + i] = 0.5 * (u[j * g + i] + u[i * g + j]) + q[j * ld + i];
             }
             for i in g..n {
                 out[j * ld + i] = out[i * ld + j];

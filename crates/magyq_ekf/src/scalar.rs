@@ -55,6 +55,11 @@ impl Ekf {
         ok
     }
 
+    /// Whether a block of `m` rows goes to the small-block kernel (m ≤ 3, n ≤ 12).
+    pub(crate) fn small_block(&self, m: usize) -> bool {
+        m <= MAX_ROWS && self.n4 <= MAX_N4
+    }
+
     /// Applies rows `row..row + m` of y, H and R (leading dimension `ld`) to Pw and `dx` as
     /// one block, gated on `gate`; `cols` marks the columns of H the model wrote (H is zero
     /// elsewhere). Unless the outcome is `Applied`, Pw and `dx` are unchanged.
@@ -70,7 +75,7 @@ impl Ekf {
         gate: Option<f64>,
         cols: u64,
     ) -> BlockOut {
-        if m <= MAX_ROWS && self.n4 <= MAX_N4 {
+        if self.small_block(m) {
             let blk = SmallBlock {
                 pw: &mut self.pw,
                 n: self.n,

@@ -8,7 +8,7 @@
 
 use std::ops::DerefMut;
 
-use crate::block_kernel::{BlockOut, MAX_N4, MAX_ROWS};
+use crate::block_kernel::BlockOut;
 use crate::dense::all_finite;
 use crate::engine::Ekf;
 use crate::error::{EkfError, Fail};
@@ -98,7 +98,7 @@ impl Ekf {
         // The small-block kernel refuses a block with a non-finite y, H or R before P is
         // touched, and the culprit is named then; the scalar rows need their inputs checked
         // first: one check of everything, and only on failure find the culprit blocks.
-        let small = self.n4 <= MAX_N4 && self.blocks.iter().all(|&(_, _, m, _)| m <= MAX_ROWS);
+        let small = self.blocks.iter().all(|&(_, _, m, _)| self.small_block(m));
         let inputs_finite = || {
             all_finite(&self.y[..l]) && all_finite(&self.h[..l * n]) && all_finite(&self.r[..l * l])
         };
