@@ -7,10 +7,11 @@
 //! minors are. The NIS ỹᵀ S⁻¹ ỹ (ỹ = y − H δx) is known before P is touched, so a gated
 //! block leaves P and δx as they were. The working covariance Pw is padded (leading dimension
 //! n4); B, K and W are held as `C` groups of four lanes, compiled for AVX2/FMA where the CPU
-//! has it (pulp's run-time dispatch). The caller symmetrises P.
+//! has it (pulp's run-time dispatch). Pw is updated on and above its diagonal 4 × 4 tiles
+//! and mirrored below them, so it stays exactly symmetric outside the diagonal tiles; the
+//! caller symmetrises those.
 
-/// Lanes of one group.
-const W: usize = 4;
+use crate::lanes::{Arrays, Lanes, Vectors, W};
 
 /// Largest block handled here.
 pub(crate) const MAX_ROWS: usize = 3;
@@ -56,18 +57,19 @@ impl SmallBlock<'_> {
         arch.dispatch(self)
     }
 
+    /// The block on `lanes`.
     #[inline(always)]
-    pub(crate) fn sized<const FMA: bool>(self) -> BlockOut {
+    pub(crate) fn sized<L: Lanes>(self, lanes: L) -> BlockOut {
         match (self.m, self.n4 / W) {
-            (1, 1) => block::<1, 1, FMA>(self),
-            (1, 2) => block::<1, 2, FMA>(self),
-            (1, _) => block::<1, 3, FMA>(self),
-            (2, 1) => block::<2, 1, FMA>(self),
-            (2, 2) => block::<2, 2, FMA>(self),
-            (2, _) => block::<2, 3, FMA>(self),
-            (3, 1) => block::<3, 1, FMA>(self),
-            (3, 2) => block::<3, 2, FMA>(self),
-            _ => block::<3, 3, FMA>(self),
+            (1, 1) => block::<L, 1, 1>(lanes, self),
+            (1, 2) => block::<L, 1, 2>(lanes, self),
+            (1, _) => block::<L, 1, 3>(lanes, self),
+            (2, 1) => block::<L, 2, 1>(lanes, self),
+            (2, 2) => block::<L, 2, 2>(lanes, self),
+            (2, _) => block::<L, 2, 3>(lanes, self),
+            (3, 1) => block::<L, 3, 1>(lanes, self),
+            (3, 2) => block::<L, 3, 2>(lanes, self),
+            _ => block::<L, 3, 3>(lanes, self),
         }
     }
 }
@@ -76,16 +78,13 @@ impl pulp::WithSimd for SmallBlock<'_> {
     type Output = BlockOut;
 
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) -> BlockOut {
+    fn with_simd<S: pulp::Simd>(self, simd: S) -> BlockOut {
         // With the features enabled here (x86-v3 at most), four f64 lanes means AVX2 + FMA.
-        if S::F64_LANES >= 4 { self.sized::<true>() } else { self.sized::<false>() }
+        match Vectors::new(simd) {
+            Some(v) => self.sized(v),
+            None => self.sized(Arrays::<false>),
+        }
     }
-}
-
-/// a b + c, fused when `FMA`.
-#[inline(always)]
-fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
-    if FMA { a.mul_add(b, c) } else { a * b + c }
 }
 
 /// S⁻¹ of a symmetric M × M matrix (M ≤ 3), or `None` unless S is positive definite.
@@ -140,14 +139,15 @@ fn inverse<const M: usize>(s: &[[f64; M]; M]) -> Option<[[f64; M]; M]> {
 /// The block with M rows and columns of `C` groups.
 #[inline(always)]
 #[allow(clippy::needless_range_loop)] // small-matrix algebra reads clearest with (i, j) indices
-fn block<const M: usize, const C: usize, const FMA: bool>(blk: SmallBlock<'_>) -> BlockOut {
+fn block<L: Lanes, const M: usize, const C: usize>(lanes: L, blk: SmallBlock<'_>) -> BlockOut {
     let SmallBlock { pw, n, n4, h, r, y, ld, row, dx, gate, cols, .. } = blk;
     // Only the columns the model wrote enter (the others of H are zero); the rows' values
     // there are read from H in place.
     let written = cols & if n >= 64 { u64::MAX } else { (1u64 << n) - 1 };
     let h_at = |j: usize| -> &[f64] { &h[j * ld + row..j * ld + row + M] };
+    let zero = lanes.splat(0.0);
     // B = Pw Hᵀ (row i of the block in b[i]).
-    let mut b = [[[0.0; W]; C]; M];
+    let mut b = [[zero; C]; M];
     {
         let pcols = pw[..n4 * n].as_chunks::<W>().0.as_chunks::<C>().0;
         let mut left = written;
@@ -155,17 +155,21 @@ fn block<const M: usize, const C: usize, const FMA: bool>(blk: SmallBlock<'_>) -
             let j = left.trailing_zeros() as usize;
             left &= left - 1;
             let (col, hj) = (&pcols[j], h_at(j));
+            let p: [L::V; C] = std::array::from_fn(|c| lanes.load(&col[c]));
             for i in 0..M {
+                let hv = lanes.splat(hj[i]);
                 for c in 0..C {
-                    for t in 0..W {
-                        b[i][c][t] = madd::<FMA>(hj[i], col[c][t], b[i][c][t]);
-                    }
+                    b[i][c] = lanes.madd(hv, p[c], b[i][c]);
                 }
             }
         }
     }
     let flat: [[f64; MAX_N4]; M] = std::array::from_fn(|i| {
-        std::array::from_fn(|e| if e < W * C { b[i][e / W][e % W] } else { 0.0 })
+        let mut f = [0.0; MAX_N4];
+        for c in 0..C {
+            f[c * W..(c + 1) * W].copy_from_slice(&lanes.array(b[i][c]));
+        }
+        f
     });
 
     // S = H B + R (upper triangle, mirrored; R enters as ½(R + Rᵀ)) and ỹ = y − H δx.
@@ -186,7 +190,7 @@ fn block<const M: usize, const C: usize, const FMA: bool>(blk: SmallBlock<'_>) -
         for i in 0..M {
             innov[i] -= ht[i] * dx[t];
             for j in i..M {
-                s[i][j] = madd::<FMA>(ht[i], flat[j][t], s[i][j]);
+                s[i][j] = lanes.madd1(ht[i], flat[j][t], s[i][j]);
             }
         }
     }
@@ -206,9 +210,9 @@ fn block<const M: usize, const C: usize, const FMA: bool>(blk: SmallBlock<'_>) -
     let mut nis = 0.0;
     for i in 0..M {
         for j in 0..M {
-            z[i] = madd::<FMA>(s_inv[i][j], innov[j], z[i]);
+            z[i] = lanes.madd1(s_inv[i][j], innov[j], z[i]);
         }
-        nis = madd::<FMA>(innov[i], z[i], nis);
+        nis = lanes.madd1(innov[i], z[i], nis);
     }
     if nis.is_nan() {
         return BlockOut::NonFinite;
@@ -218,64 +222,104 @@ fn block<const M: usize, const C: usize, const FMA: bool>(blk: SmallBlock<'_>) -
     }
 
     // K = B S⁻¹ and W = K S − B; δx += B z (= K ỹ).
-    let mut k = [[[0.0; W]; C]; M];
-    let mut w = [[[0.0; W]; C]; M];
+    let mut k = [[zero; C]; M];
+    let mut w = [[zero; C]; M];
     for i in 0..M {
+        let si: [L::V; M] = std::array::from_fn(|j| lanes.splat(s_inv[i][j]));
         for c in 0..C {
-            for t in 0..W {
-                let mut v = 0.0;
-                for j in 0..M {
-                    v = madd::<FMA>(s_inv[i][j], b[j][c][t], v);
-                }
-                k[i][c][t] = v;
+            let mut v = zero;
+            for j in 0..M {
+                v = lanes.madd(si[j], b[j][c], v);
             }
+            k[i][c] = v;
         }
     }
     for i in 0..M {
+        let sr: [L::V; M] = std::array::from_fn(|j| lanes.splat(s[i][j]));
         for c in 0..C {
-            for t in 0..W {
-                let mut v = -b[i][c][t];
-                for j in 0..M {
-                    v = madd::<FMA>(s[i][j], k[j][c][t], v);
-                }
-                w[i][c][t] = v;
+            let mut v = lanes.neg(b[i][c]);
+            for j in 0..M {
+                v = lanes.madd(sr[j], k[j][c], v);
             }
+            w[i][c] = v;
         }
     }
     let dxc = dx[..n4].as_chunks_mut::<W>().0;
+    let zv: [L::V; M] = std::array::from_fn(|i| lanes.splat(z[i]));
     for c in 0..C {
-        for t in 0..W {
-            let mut v = dxc[c][t];
-            for i in 0..M {
-                v = madd::<FMA>(b[i][c][t], z[i], v);
-            }
-            dxc[c][t] = v;
-        }
-    }
-    let kf: [[f64; MAX_N4]; M] = std::array::from_fn(|i| {
-        std::array::from_fn(|e| if e < W * C { k[i][e / W][e % W] } else { 0.0 })
-    });
-    let wf: [[f64; MAX_N4]; M] = std::array::from_fn(|i| {
-        std::array::from_fn(|e| if e < W * C { w[i][e / W][e % W] } else { 0.0 })
-    });
-    // Pw += K Wᵀ − B Kᵀ, column by column in one pass over Pw (at M = 3, C = 3 the k and b
-    // that do not fit the 16 vector registers are reloaded from L1, which measured cheaper than
-    // a second pass over Pw).
-    let cols = pw[..n4 * n].as_chunks_mut::<W>().0.as_chunks_mut::<C>().0;
-    for (l, col) in cols.iter_mut().enumerate() {
-        let mut acc = *col;
+        let mut v = lanes.load(&dxc[c]);
         for i in 0..M {
-            let (wl, kl) = (wf[i][l], kf[i][l]);
-            for c in 0..C {
-                for t in 0..W {
-                    acc[c][t] =
-                        madd::<FMA>(k[i][c][t], wl, madd::<FMA>(-b[i][c][t], kl, acc[c][t]));
-                }
-            }
+            v = lanes.madd(b[i][c], zv[i], v);
         }
-        *col = acc;
+        dxc[c] = lanes.array(v);
+    }
+
+    // Pw += K Wᵀ − B Kᵀ on and above the diagonal tiles, mirrored below them.
+    let pcols = pw[..n4 * n].as_chunks_mut::<W>().0.as_chunks_mut::<C>().0;
+    let nb: [[L::V; C]; M] = std::array::from_fn(|i| std::array::from_fn(|c| lanes.neg(b[i][c])));
+    let kf: [[[f64; W]; C]; M] =
+        std::array::from_fn(|i| std::array::from_fn(|c| lanes.array(k[i][c])));
+    let wf: [[[f64; W]; C]; M] =
+        std::array::from_fn(|i| std::array::from_fn(|c| lanes.array(w[i][c])));
+    let f = Factors { k: &k, nb: &nb, kf: &kf, wf: &wf };
+    column_group::<L, M, C, 0>(lanes, pcols, &f);
+    if C > 1 {
+        column_group::<L, M, C, 1>(lanes, pcols, &f);
+        mirror::<L, C, 1>(lanes, pcols);
+    }
+    if C > 2 {
+        column_group::<L, M, C, 2>(lanes, pcols, &f);
+        mirror::<L, C, 2>(lanes, pcols);
     }
     BlockOut::Applied(nis)
+}
+
+/// K and −B of a block as groups, K and W as numbers (broadcast per column).
+struct Factors<'a, L: Lanes, const M: usize, const C: usize> {
+    k: &'a [[L::V; C]; M],
+    nb: &'a [[L::V; C]; M],
+    kf: &'a [[[f64; W]; C]; M],
+    wf: &'a [[[f64; W]; C]; M],
+}
+
+/// Pw += K Wᵀ − B Kᵀ on the columns of group G, rows of groups 0..=G (at M = 3, C = 3 the
+/// groups of K and B that do not fit the 16 vector registers are reloaded from L1).
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // c runs over the groups 0..=G of three arrays
+fn column_group<L: Lanes, const M: usize, const C: usize, const G: usize>(
+    lanes: L,
+    pcols: &mut [[[f64; W]; C]],
+    f: &Factors<'_, L, M, C>,
+) {
+    for e in 0..W {
+        let Some(col) = pcols.get_mut(G * W + e) else { break };
+        let mut acc: [L::V; C] = std::array::from_fn(|c| lanes.load(&col[c.min(G)]));
+        for i in 0..M {
+            let wl = lanes.splat(f.wf[i][G][e]);
+            let kl = lanes.splat(f.kf[i][G][e]);
+            for c in 0..=G {
+                acc[c] = lanes.madd(f.k[i][c], wl, lanes.madd(f.nb[i][c], kl, acc[c]));
+            }
+        }
+        for c in 0..=G {
+            col[c] = lanes.array(acc[c]);
+        }
+    }
+}
+
+/// The tiles (G, c), c < G, as the transposes of the tiles (c, G) (the padding rows of the
+/// last group stay zero: their mirrors are columns beyond n).
+#[inline(always)]
+fn mirror<L: Lanes, const C: usize, const G: usize>(lanes: L, pcols: &mut [[[f64; W]; C]]) {
+    let zero = lanes.splat(0.0);
+    for c in 0..G {
+        let tile: [L::V; W] =
+            std::array::from_fn(|a| pcols.get(G * W + a).map_or(zero, |col| lanes.load(&col[c])));
+        let rows = lanes.transpose(tile);
+        for (a, col) in pcols[c * W..(c + 1) * W].iter_mut().enumerate() {
+            col[G] = lanes.array(rows[a]);
+        }
+    }
 }
 
 #[cfg(test)]
@@ -379,8 +423,8 @@ mod tests {
             cols: u64::MAX,
         };
         let out = match variant {
-            0 => blk.sized::<true>(),
-            1 => blk.sized::<false>(),
+            0 => blk.sized(Arrays::<true>),
+            1 => blk.sized(Arrays::<false>),
             _ => blk.apply(pulp::Arch::new()),
         };
         assert!(dx[n..].iter().all(|&v| v == 0.0), "dx padding");
@@ -464,6 +508,14 @@ mod tests {
                                     (sym - p_ref[j * n + i]).abs() < 1e-9,
                                     "{what}: P({i}, {j})"
                                 );
+                                // Outside the diagonal tiles, one entry is the other's mirror.
+                                if i / W != j / W {
+                                    assert_eq!(
+                                        pw[j * n4 + i].to_bits(),
+                                        pw[i * n4 + j].to_bits(),
+                                        "{what}: mirror ({i}, {j})"
+                                    );
+                                }
                             }
                             assert!(
                                 pw[j * n4 + n..(j + 1) * n4].iter().all(|&v| v == 0.0),

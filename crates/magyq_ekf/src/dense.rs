@@ -29,16 +29,43 @@ pub(crate) fn all_finite(s: &[f64]) -> bool {
     s.iter().fold(0u64, |acc, &v| acc | nonfinite_bit(v)) >> 63 == 0
 }
 
+/// Which entries a symmetrisation averages with their mirror.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Pairs {
+    /// Every pair.
+    All,
+    /// Only the pairs inside the diagonal 4 × 4 tiles (the rest is already exactly symmetric).
+    DiagonalTiles,
+}
+
+impl Pairs {
+    /// Width of the diagonal blocks whose pairs are averaged.
+    #[inline(always)]
+    fn width(self, n: usize) -> usize {
+        match self {
+            Pairs::All => n,
+            Pairs::DiagonalTiles => 4,
+        }
+    }
+}
+
 /// [`symmetrize`] compiled for the CPU's vector instructions, `arch` being the engine's
 /// run-time dispatch (for callers not already inside it).
-pub(crate) fn symmetrize_dispatched(arch: pulp::Arch, a: &mut [f64], n: usize, ld: usize) -> bool {
-    arch.dispatch(Symmetrize { a, n, ld })
+pub(crate) fn symmetrize_dispatched(
+    arch: pulp::Arch,
+    a: &mut [f64],
+    n: usize,
+    ld: usize,
+    pairs: Pairs,
+) -> bool {
+    arch.dispatch(Symmetrize { a, n, ld, pairs })
 }
 
 struct Symmetrize<'a> {
     a: &'a mut [f64],
     n: usize,
     ld: usize,
+    pairs: Pairs,
 }
 
 impl pulp::WithSimd for Symmetrize<'_> {
@@ -46,41 +73,72 @@ impl pulp::WithSimd for Symmetrize<'_> {
 
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _simd: S) -> bool {
-        symmetrize(self.a, self.n, self.ld)
+        match self.pairs {
+            Pairs::All => symmetrize(self.a, self.n, self.ld),
+            Pairs::DiagonalTiles => symmetrize_tiles(self.a, self.n, self.ld),
+        }
     }
 }
 
+/// Compiles `$f::<n, ld>(a)` for the sizes of the small filters (n ≤ 12 with the padded
+/// `ld`: unrolled, no bounds checks), `$loop(a, n, ld)` for the others.
+macro_rules! fixed_sizes {
+    ($a:expr, $n:expr, $ld:expr, $f:ident, $loop:expr) => {
+        match ($n, $ld) {
+            (1, 4) => $f::<1, 4>($a),
+            (2, 4) => $f::<2, 4>($a),
+            (3, 4) => $f::<3, 4>($a),
+            (4, 4) => $f::<4, 4>($a),
+            (5, 8) => $f::<5, 8>($a),
+            (6, 8) => $f::<6, 8>($a),
+            (7, 8) => $f::<7, 8>($a),
+            (8, 8) => $f::<8, 8>($a),
+            (9, 12) => $f::<9, 12>($a),
+            (10, 12) => $f::<10, 12>($a),
+            (11, 12) => $f::<11, 12>($a),
+            (12, 12) => $f::<12, 12>($a),
+            _ => $loop($a, $n, $ld),
+        }
+    };
+}
+
 /// `a ← ½(a + aᵀ)` for n × n column-major `a` with leading dimension `ld` (exactly
-/// symmetric result); returns whether it is finite. The sizes of the small filters
-/// (n ≤ 12 with the padded `ld`) are compiled with n fixed (unrolled, no bounds checks).
+/// symmetric result); returns whether it is finite.
 #[inline(always)]
 pub(crate) fn symmetrize(a: &mut [f64], n: usize, ld: usize) -> bool {
-    macro_rules! fixed {
-        ($(($n:literal, $ld:literal)),*) => {
-            match (n, ld) {
-                $(($n, $ld) => symmetrize_fixed::<$n, $ld>(a),)*
-                _ => symmetrize_loop(a, n, ld),
-            }
-        };
-    }
-    #[rustfmt::skip]
-    fixed!((1, 4), (2, 4), (3, 4), (4, 4), (5, 8), (6, 8), (7, 8), (8, 8), (9, 12), (10, 12),
-        (11, 12), (12, 12));
+    fixed_sizes!(a, n, ld, symmetrize_fixed, |a, n, ld| symmetrize_loop(a, n, ld, Pairs::All));
+    all_finite(&a[..ld * n])
+}
+
+/// [`symmetrize`] for a matrix symmetric outside its diagonal 4 × 4 tiles: only the pairs
+/// inside them are averaged.
+#[inline(always)]
+pub(crate) fn symmetrize_tiles(a: &mut [f64], n: usize, ld: usize) -> bool {
+    fixed_sizes!(a, n, ld, symmetrize_tiles_fixed, |a, n, ld| {
+        symmetrize_loop(a, n, ld, Pairs::DiagonalTiles)
+    });
     all_finite(&a[..ld * n])
 }
 
 /// [`symmetrize`] with the size fixed at compile time.
 #[inline(always)]
 fn symmetrize_fixed<const N: usize, const LD: usize>(a: &mut [f64]) {
-    symmetrize_loop(&mut a[..LD * N], N, LD);
+    symmetrize_loop(&mut a[..LD * N], N, LD, Pairs::All);
 }
 
-/// The entry-by-entry `a ← ½(a + aᵀ)`.
+/// [`symmetrize_tiles`] with the size fixed at compile time.
 #[inline(always)]
-fn symmetrize_loop(a: &mut [f64], n: usize, ld: usize) {
+fn symmetrize_tiles_fixed<const N: usize, const LD: usize>(a: &mut [f64]) {
+    symmetrize_loop(&mut a[..LD * N], N, LD, Pairs::DiagonalTiles);
+}
+
+/// The entry-by-entry `a ← ½(a + aᵀ)` over `pairs`.
+#[inline(always)]
+fn symmetrize_loop(a: &mut [f64], n: usize, ld: usize, pairs: Pairs) {
     let a = &mut a[..ld * n];
+    let width = pairs.width(n);
     for j in 0..n {
-        for i in j + 1..n {
+        for i in j + 1..n.min((j / width + 1) * width) {
             let (lower, upper) = (j * ld + i, i * ld + j);
             let v = 0.5 * (a[lower] + a[upper]);
             a[lower] = v;
@@ -94,7 +152,7 @@ fn symmetrize_loop(a: &mut [f64], n: usize, ld: usize) {
 #[inline(always)]
 pub(crate) fn symmetrize_rows(q: &mut [f64], n: usize, ld: usize, rows: u64) {
     if n > 64 {
-        symmetrize_loop(q, n, ld);
+        symmetrize_loop(q, n, ld, Pairs::All);
         return;
     }
     let mut left = rows & if n == 64 { u64::MAX } else { (1u64 << n) - 1 };
@@ -152,6 +210,18 @@ mod tests {
                 }
                 s[(n - 1) * ld] = f64::NAN;
                 assert!(!symmetrize(&mut s, n, ld), "n {n} ld {ld}");
+                // Only the pairs inside the diagonal 4 × 4 tiles.
+                let mut t = a.clone();
+                assert!(symmetrize_tiles(&mut t, n, ld), "n {n} ld {ld}");
+                for j in 0..n {
+                    for i in 0..n {
+                        let (e, m) = (j * ld + i, i * ld + j);
+                        let want = if i / 4 == j / 4 { 0.5 * (a[e] + a[m]) } else { a[e] };
+                        assert_eq!(t[e], want, "tiles: n {n} ld {ld} ({i}, {j})");
+                    }
+                }
+                t[(n - 1) * ld] = f64::INFINITY;
+                assert!(!symmetrize_tiles(&mut t, n, ld), "n {n} ld {ld}");
             }
         }
     }

@@ -60,6 +60,9 @@ pub struct Ekf {
     /// before a stacked block.
     pub(crate) pw: Vec<f64>,
     pub(crate) pw_ck: Vec<f64>,
+    /// Whether every block applied to Pw since it was loaded went through the small-block
+    /// kernel, which leaves Pw exactly symmetric outside its diagonal 4 × 4 tiles.
+    pub(crate) pw_tiled: bool,
     /// The instruction set of the update kernels, detected once.
     pub(crate) arch: pulp::Arch,
     /// Accumulated correction δx of the update (padded to n4; the padding stays zero), and
@@ -125,6 +128,7 @@ impl Ekf {
             n4,
             pw: vec![0.0; n4 * n],
             pw_ck: vec![0.0; n4 * n],
+            pw_tiled: true,
             arch: pulp::Arch::new(),
             dx: vec![0.0; n4],
             dx_ck: vec![0.0; n4],

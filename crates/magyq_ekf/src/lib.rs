@@ -27,6 +27,7 @@ mod block_kernel;
 mod dense;
 mod engine;
 mod error;
+mod lanes;
 mod layout;
 mod lead_kernel;
 mod model;

@@ -13,7 +13,7 @@
 //! (the attitude updates touch few state columns).
 
 use crate::block_kernel::{BlockOut, MAX_N4, MAX_ROWS, SmallBlock};
-use crate::dense::{all_finite, symmetrize_dispatched};
+use crate::dense::{Pairs, all_finite, symmetrize_dispatched};
 use crate::engine::Ekf;
 use crate::error::Fail;
 use crate::row_kernel::Rows;
@@ -45,12 +45,14 @@ impl Ekf {
     /// Pw ← P (both padded, padding rows zero).
     pub(crate) fn load_working(&mut self) {
         self.pw.copy_from_slice(&self.p);
+        self.pw_tiled = true;
     }
 
     /// `p_new` ← ½(Pw + Pwᵀ) (exactly symmetric; Pw becomes scratch); returns whether it is
-    /// finite.
+    /// finite. After small-block kernels only, only the diagonal tiles need averaging.
     pub(crate) fn store_working(&mut self) -> bool {
-        let ok = symmetrize_dispatched(self.arch, &mut self.pw, self.n, self.n4);
+        let pairs = if self.pw_tiled { Pairs::DiagonalTiles } else { Pairs::All };
+        let ok = symmetrize_dispatched(self.arch, &mut self.pw, self.n, self.n4, pairs);
         std::mem::swap(&mut self.pw, &mut self.p_new);
         ok
     }
@@ -94,6 +96,7 @@ impl Ekf {
         }
         self.pw_ck.copy_from_slice(&self.pw);
         self.dx_ck.copy_from_slice(&self.dx);
+        self.pw_tiled = false;
         let out = match self.apply_rows(row, m, ld) {
             Ok(nis) if gate.is_some_and(|g| nis > g) => BlockOut::Gated(nis),
             Ok(nis) => BlockOut::Applied(nis),
