@@ -11,7 +11,7 @@
 //! and mirrored below them, so it stays exactly symmetric outside the diagonal tiles; the
 //! caller symmetrises those.
 
-use crate::lanes::{Arrays, Lanes, Vectors, W};
+use crate::lanes::{Arrays, Lanes, Vectors, W, array_of};
 
 /// Largest block handled here.
 pub(crate) const MAX_ROWS: usize = 3;
@@ -155,7 +155,7 @@ fn block<L: Lanes, const M: usize, const C: usize>(lanes: L, blk: SmallBlock<'_>
             let j = left.trailing_zeros() as usize;
             left &= left - 1;
             let (col, hj) = (&pcols[j], h_at(j));
-            let p: [L::V; C] = std::array::from_fn(|c| lanes.load(&col[c]));
+            let p: [L::V; C] = array_of(zero, |c| lanes.load(&col[c]));
             for i in 0..M {
                 let hv = lanes.splat(hj[i]);
                 for c in 0..C {
@@ -164,7 +164,7 @@ fn block<L: Lanes, const M: usize, const C: usize>(lanes: L, blk: SmallBlock<'_>
             }
         }
     }
-    let flat: [[f64; MAX_N4]; M] = std::array::from_fn(|i| {
+    let flat: [[f64; MAX_N4]; M] = array_of([0.0; MAX_N4], |i| {
         let mut f = [0.0; MAX_N4];
         for c in 0..C {
             f[c * W..(c + 1) * W].copy_from_slice(&lanes.array(b[i][c]));
@@ -225,7 +225,7 @@ fn block<L: Lanes, const M: usize, const C: usize>(lanes: L, blk: SmallBlock<'_>
     let mut k = [[zero; C]; M];
     let mut w = [[zero; C]; M];
     for i in 0..M {
-        let si: [L::V; M] = std::array::from_fn(|j| lanes.splat(s_inv[i][j]));
+        let si: [L::V; M] = array_of(zero, |j| lanes.splat(s_inv[i][j]));
         for c in 0..C {
             let mut v = zero;
             for j in 0..M {
@@ -235,7 +235,7 @@ fn block<L: Lanes, const M: usize, const C: usize>(lanes: L, blk: SmallBlock<'_>
         }
     }
     for i in 0..M {
-        let sr: [L::V; M] = std::array::from_fn(|j| lanes.splat(s[i][j]));
+        let sr: [L::V; M] = array_of(zero, |j| lanes.splat(s[i][j]));
         for c in 0..C {
             let mut v = lanes.neg(b[i][c]);
             for j in 0..M {
@@ -245,7 +245,7 @@ fn block<L: Lanes, const M: usize, const C: usize>(lanes: L, blk: SmallBlock<'_>
         }
     }
     let dxc = dx[..n4].as_chunks_mut::<W>().0;
-    let zv: [L::V; M] = std::array::from_fn(|i| lanes.splat(z[i]));
+    let zv: [L::V; M] = array_of(zero, |i| lanes.splat(z[i]));
     for c in 0..C {
         let mut v = lanes.load(&dxc[c]);
         for i in 0..M {
@@ -256,11 +256,11 @@ fn block<L: Lanes, const M: usize, const C: usize>(lanes: L, blk: SmallBlock<'_>
 
     // Pw += K Wᵀ − B Kᵀ on and above the diagonal tiles, mirrored below them.
     let pcols = pw[..n4 * n].as_chunks_mut::<W>().0.as_chunks_mut::<C>().0;
-    let nb: [[L::V; C]; M] = std::array::from_fn(|i| std::array::from_fn(|c| lanes.neg(b[i][c])));
+    let nb: [[L::V; C]; M] = array_of([zero; C], |i| array_of(zero, |c| lanes.neg(b[i][c])));
     let kf: [[[f64; W]; C]; M] =
-        std::array::from_fn(|i| std::array::from_fn(|c| lanes.array(k[i][c])));
+        array_of([[0.0; W]; C], |i| array_of([0.0; W], |c| lanes.array(k[i][c])));
     let wf: [[[f64; W]; C]; M] =
-        std::array::from_fn(|i| std::array::from_fn(|c| lanes.array(w[i][c])));
+        array_of([[0.0; W]; C], |i| array_of([0.0; W], |c| lanes.array(w[i][c])));
     let f = Factors { k: &k, nb: &nb, kf: &kf, wf: &wf };
     column_group::<L, M, C, 0>(lanes, pcols, &f);
     if C > 1 {
@@ -293,7 +293,7 @@ fn column_group<L: Lanes, const M: usize, const C: usize, const G: usize>(
 ) {
     for e in 0..W {
         let Some(col) = pcols.get_mut(G * W + e) else { break };
-        let mut acc: [L::V; C] = std::array::from_fn(|c| lanes.load(&col[c.min(G)]));
+        let mut acc: [L::V; C] = array_of(lanes.splat(0.0), |c| lanes.load(&col[c.min(G)]));
         for i in 0..M {
             let wl = lanes.splat(f.wf[i][G][e]);
             let kl = lanes.splat(f.kf[i][G][e]);
@@ -314,7 +314,7 @@ fn mirror<L: Lanes, const C: usize, const G: usize>(lanes: L, pcols: &mut [[[f64
     let zero = lanes.splat(0.0);
     for c in 0..G {
         let tile: [L::V; W] =
-            std::array::from_fn(|a| pcols.get(G * W + a).map_or(zero, |col| lanes.load(&col[c])));
+            array_of(zero, |a| pcols.get(G * W + a).map_or(zero, |col| lanes.load(&col[c])));
         let rows = lanes.transpose(tile);
         for (a, col) in pcols[c * W..(c + 1) * W].iter_mut().enumerate() {
             col[G] = lanes.array(rows[a]);

@@ -8,6 +8,17 @@ use pulp::Simd;
 /// Lanes of one group.
 pub(crate) const W: usize = 4;
 
+/// `[f(0), f(1), …]`, always inlined (`std::array::from_fn` is not, in every variant of the
+/// kernel, and a call per small array costs more than the array).
+#[inline(always)]
+pub(crate) fn array_of<T: Copy, const N: usize>(init: T, mut f: impl FnMut(usize) -> T) -> [T; N] {
+    let mut a = [init; N];
+    for (i, v) in a.iter_mut().enumerate() {
+        *v = f(i);
+    }
+    a
+}
+
 /// Four-lane arithmetic; both implementations give the same values for the same `FUSED`.
 pub(crate) trait Lanes: Copy {
     /// One group.
@@ -64,12 +75,12 @@ impl<const FMA: bool> Lanes for Arrays<FMA> {
 
     #[inline(always)]
     fn madd(self, a: [f64; W], b: [f64; W], c: [f64; W]) -> [f64; W] {
-        std::array::from_fn(|t| self.madd1(a[t], b[t], c[t]))
+        array_of(0.0, |t| self.madd1(a[t], b[t], c[t]))
     }
 
     #[inline(always)]
     fn transpose(self, t: [[f64; W]; W]) -> [[f64; W]; W] {
-        std::array::from_fn(|i| std::array::from_fn(|j| t[j][i]))
+        array_of([0.0; W], |i| array_of(0.0, |j| t[j][i]))
     }
 }
 
