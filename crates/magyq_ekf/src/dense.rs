@@ -84,19 +84,12 @@ impl pulp::WithSimd for Symmetrize<'_> {
 /// `ld`: unrolled, no bounds checks), `$loop(a, n, ld)` for the others.
 macro_rules! fixed_sizes {
     ($a:expr, $n:expr, $ld:expr, $f:ident, $loop:expr) => {
+        fixed_sizes!(@arms $a, $n, $ld, $f, $loop; (1, 4), (2, 4), (3, 4), (4, 4), (5, 8), (6, 8),
+            (7, 8), (8, 8), (9, 12), (10, 12), (11, 12), (12, 12))
+    };
+    (@arms $a:expr, $n:expr, $ld:expr, $f:ident, $loop:expr; $(($nf:literal, $ldf:literal)),*) => {
         match ($n, $ld) {
-            (1, 4) => $f::<1, 4>($a),
-            (2, 4) => $f::<2, 4>($a),
-            (3, 4) => $f::<3, 4>($a),
-            (4, 4) => $f::<4, 4>($a),
-            (5, 8) => $f::<5, 8>($a),
-            (6, 8) => $f::<6, 8>($a),
-            (7, 8) => $f::<7, 8>($a),
-            (8, 8) => $f::<8, 8>($a),
-            (9, 12) => $f::<9, 12>($a),
-            (10, 12) => $f::<10, 12>($a),
-            (11, 12) => $f::<11, 12>($a),
-            (12, 12) => $f::<12, 12>($a),
+            $(($nf, $ldf) => $f::<$nf, $ldf>($a),)*
             _ => $loop($a, $n, $ld),
         }
     };
