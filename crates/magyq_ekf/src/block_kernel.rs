@@ -293,6 +293,8 @@ fn column_group<L: Lanes, const M: usize, const C: usize, const G: usize>(
 ) {
     for e in 0..W {
         let Some(col) = pcols.get_mut(G * W + e) else { break };
+        // Groups above G are loaded only to fill the array (never stored back; measured
+        // cheaper than zeros).
         let mut acc: [L::V; C] = array_of(lanes.splat(0.0), |c| lanes.load(&col[c.min(G)]));
         for i in 0..M {
             let wl = lanes.splat(f.wf[i][G][e]);

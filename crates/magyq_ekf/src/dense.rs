@@ -73,56 +73,38 @@ impl pulp::WithSimd for Symmetrize<'_> {
 
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _simd: S) -> bool {
+        // Each arm compiles the loop for its constant `pairs`.
         match self.pairs {
-            Pairs::All => symmetrize(self.a, self.n, self.ld),
-            Pairs::DiagonalTiles => symmetrize_tiles(self.a, self.n, self.ld),
+            Pairs::All => symmetrize_pairs(self.a, self.n, self.ld, Pairs::All),
+            Pairs::DiagonalTiles => symmetrize_pairs(self.a, self.n, self.ld, Pairs::DiagonalTiles),
         }
     }
-}
-
-/// Compiles `$f::<n, ld>(a)` for the sizes of the small filters (n ≤ 12 with the padded
-/// `ld`: unrolled, no bounds checks), `$loop(a, n, ld)` for the others.
-macro_rules! fixed_sizes {
-    ($a:expr, $n:expr, $ld:expr, $f:ident, $loop:expr) => {
-        fixed_sizes!(@arms $a, $n, $ld, $f, $loop; (1, 4), (2, 4), (3, 4), (4, 4), (5, 8), (6, 8),
-            (7, 8), (8, 8), (9, 12), (10, 12), (11, 12), (12, 12))
-    };
-    (@arms $a:expr, $n:expr, $ld:expr, $f:ident, $loop:expr; $(($nf:literal, $ldf:literal)),*) => {
-        match ($n, $ld) {
-            $(($nf, $ldf) => $f::<$nf, $ldf>($a),)*
-            _ => $loop($a, $n, $ld),
-        }
-    };
 }
 
 /// `a ← ½(a + aᵀ)` for n × n column-major `a` with leading dimension `ld` (exactly
 /// symmetric result); returns whether it is finite.
 #[inline(always)]
 pub(crate) fn symmetrize(a: &mut [f64], n: usize, ld: usize) -> bool {
-    fixed_sizes!(a, n, ld, symmetrize_fixed, |a, n, ld| symmetrize_loop(a, n, ld, Pairs::All));
+    symmetrize_pairs(a, n, ld, Pairs::All)
+}
+
+/// [`symmetrize`] over `pairs` (the other pairs must already be exactly symmetric). The sizes
+/// of the small filters (n ≤ 12 with the padded `ld`) are compiled with n fixed (unrolled, no
+/// bounds checks).
+#[inline(always)]
+pub(crate) fn symmetrize_pairs(a: &mut [f64], n: usize, ld: usize, pairs: Pairs) -> bool {
+    macro_rules! fixed {
+        ($(($n:literal, $ld:literal)),*) => {
+            match (n, ld) {
+                $(($n, $ld) => symmetrize_loop(&mut a[..$ld * $n], $n, $ld, pairs),)*
+                _ => symmetrize_loop(a, n, ld, pairs),
+            }
+        };
+    }
+    #[rustfmt::skip]
+    fixed!((1, 4), (2, 4), (3, 4), (4, 4), (5, 8), (6, 8), (7, 8), (8, 8), (9, 12), (10, 12),
+        (11, 12), (12, 12));
     all_finite(&a[..ld * n])
-}
-
-/// [`symmetrize`] for a matrix symmetric outside its diagonal 4 × 4 tiles: only the pairs
-/// inside them are averaged.
-#[inline(always)]
-pub(crate) fn symmetrize_tiles(a: &mut [f64], n: usize, ld: usize) -> bool {
-    fixed_sizes!(a, n, ld, symmetrize_tiles_fixed, |a, n, ld| {
-        symmetrize_loop(a, n, ld, Pairs::DiagonalTiles)
-    });
-    all_finite(&a[..ld * n])
-}
-
-/// [`symmetrize`] with the size fixed at compile time.
-#[inline(always)]
-fn symmetrize_fixed<const N: usize, const LD: usize>(a: &mut [f64]) {
-    symmetrize_loop(&mut a[..LD * N], N, LD, Pairs::All);
-}
-
-/// [`symmetrize_tiles`] with the size fixed at compile time.
-#[inline(always)]
-fn symmetrize_tiles_fixed<const N: usize, const LD: usize>(a: &mut [f64]) {
-    symmetrize_loop(&mut a[..LD * N], N, LD, Pairs::DiagonalTiles);
 }
 
 /// The entry-by-entry `a ← ½(a + aᵀ)` over `pairs`.
@@ -205,7 +187,7 @@ mod tests {
                 assert!(!symmetrize(&mut s, n, ld), "n {n} ld {ld}");
                 // Only the pairs inside the diagonal 4 × 4 tiles.
                 let mut t = a.clone();
-                assert!(symmetrize_tiles(&mut t, n, ld), "n {n} ld {ld}");
+                assert!(symmetrize_pairs(&mut t, n, ld, Pairs::DiagonalTiles), "n {n} ld {ld}");
                 for j in 0..n {
                     for i in 0..n {
                         let (e, m) = (j * ld + i, i * ld + j);
@@ -214,7 +196,7 @@ mod tests {
                     }
                 }
                 t[(n - 1) * ld] = f64::INFINITY;
-                assert!(!symmetrize_tiles(&mut t, n, ld), "n {n} ld {ld}");
+                assert!(!symmetrize_pairs(&mut t, n, ld, Pairs::DiagonalTiles), "n {n} ld {ld}");
             }
         }
     }

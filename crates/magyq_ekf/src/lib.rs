@@ -12,9 +12,10 @@
 //!
 //! A block of up to three rows (n ≤ 12) is updated at once in Joseph form,
 //! P⁺ = P + K Wᵀ − B Kᵀ with B = P Hᵀ, S = H B + R, K = B S⁻¹, W = K S − B (equal to
-//! (I − K H) P (I − K H)ᵀ + K R Kᵀ for any K), gated on ỹᵀ S⁻¹ ỹ before P is touched; P⁺ is computed on and above the diagonal 4 × 4 tiles and
-//! mirrored below them (register transposes), so the update averages only the diagonal tiles.
-//! Larger blocks are applied as scalar rows (R decorrelated by its Cholesky factor when not diagonal),
+//! (I − K H) P (I − K H)ᵀ + K R Kᵀ for any K), gated on ỹᵀ S⁻¹ ỹ before P is touched; P⁺
+//! is computed on and above the diagonal 4 × 4 tiles and mirrored below them (register
+//! transposes), so the update averages only the diagonal tiles. Larger blocks are applied as
+//! scalar rows (R decorrelated by its Cholesky factor when not diagonal),
 //! each P⁺ = P − k bᵀ − b kᵀ + s k kᵀ (b = P h, s = hᵀ P h + r), with the block NIS the sum of
 //! the rows' ỹ² / s, and P is then symmetrised in full. Only the columns of H the model wrote
 //! are touched ([`MatWriter`] records what it wrote). [`Ekf::update_stacked`] applies several
