@@ -16,12 +16,17 @@ use magyq::geometry::{Quat, angle_between, convert_q_nav_from_body, euler_zyx_fr
 /// 49.4 s, where the Euler EKF amplifies rounding (paper §2.1.1): algebraically identical
 /// changes of the update kernel (batch vs scalar rows, the order of two partial sums) moved it
 /// between 2.60° and 3.63°, so its bound covers that range.
-const BOUNDS_DEG: [(&str, [f64; 4]); 4] = [
+const BOUNDS_DEG: [(&str, [f64; 4]); 5] = [
     ("mekf.toml", [3.7, 2.35, 4.75, 2.1]),
     ("marg_ekf.toml", [4.0, 2.1, 3.9, 2.45]),
     ("euler_dcm.toml", [3.7, 1.8, 4.2, 3.0]),
     ("quest.toml", [2.65, 2.85, 13.7, 2.0]),
+    ("mekf_robust.toml", [BOUND_ROBUST[0], BOUND_ROBUST[1], BOUND_ROBUST[2], BOUND_ROBUST[3]]),
 ];
+
+/// Bounds for `mekf_robust` (01, 15, 29, 33), degrees, from its measured 1.84 / 2.67 / 1.74 /
+/// 2.32 plus ~15 %.
+const BOUND_ROBUST: [f64; 4] = [2.15, 3.05, 2.0, 2.65];
 
 #[test]
 fn baselines_score_within_bounds_on_every_fixture() {

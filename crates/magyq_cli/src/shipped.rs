@@ -20,6 +20,7 @@ pub const SHIPPED_CONFIGS: &[(&str, &str)] = &[
     ("configs/gyint.toml", include_str!("../../../configs/gyint.toml")),
     ("configs/marg_ekf.toml", include_str!("../../../configs/marg_ekf.toml")),
     ("configs/mekf.toml", include_str!("../../../configs/mekf.toml")),
+    ("configs/mekf_robust.toml", include_str!("../../../configs/mekf_robust.toml")),
     ("configs/euler_dcm.toml", include_str!("../../../configs/euler_dcm.toml")),
     ("configs/quest.toml", include_str!("../../../configs/quest.toml")),
 ];

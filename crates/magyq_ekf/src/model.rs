@@ -27,6 +27,11 @@ pub trait MeasurementModel<C: ?Sized>: Send {
     fn chi2_gate(&self) -> Option<f64> {
         None
     }
+    /// Counters of the model's own policies (e.g. rejected readings), for the run summary;
+    /// called once per run, never per sample. None by default.
+    fn counters(&self) -> Vec<(&'static str, u64)> {
+        Vec::new()
+    }
     /// Returns `Ok(false)` when the update does not apply at this epoch (then nothing is changed).
     /// `y`: m, `h`: m × dx_dim, `r`: m × m; all zeroed by the engine before the call.
     fn measure(

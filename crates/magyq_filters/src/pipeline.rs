@@ -482,6 +482,9 @@ impl Filter for EkfFilter {
             counters.push((format!("update.{i}.{n}.applied"), c.applied));
             counters.push((format!("update.{i}.{n}.gated"), c.gated));
             counters.push((format!("update.{i}.{n}.refused"), c.refused));
+            for (what, v) in m.counters() {
+                counters.push((format!("update.{i}.{n}.{what}"), v));
+            }
         }
         RunSummary { samples: self.clock.count(), initialised_at: self.initialised_at, counters }
     }

@@ -4,7 +4,7 @@
 use magyq_ekf::{Block, BlockKind, EkfError, MatWriter, StateLayout};
 use magyq_geometry::{EulerZyx, Quat, h1, h2, h3, quat_from_euler_zyx, skew};
 use magyq_spec::{KeyPath, SpecError, gate, positive};
-use nalgebra::{Matrix3, Matrix4, Matrix4x3, Vector3, Vector4};
+use nalgebra::{Matrix3, Matrix3x4, Matrix4, Matrix4x3, Vector3, Vector4};
 
 /// State block names the models look for (spec Eq 26; same names as the MAGYQ process model).
 pub mod blocks {
@@ -71,6 +71,65 @@ impl AttitudeSlot {
                 let e = euler_at(x, self.x_offset);
                 h.set_block(row0, self.dx_offset, &euler_attitude_jacobian(&e, v));
             }
+        }
+    }
+}
+
+impl AttitudeSlot {
+    /// Number of error-state columns of the attitude block (4 additive, 3 otherwise).
+    #[inline]
+    pub fn columns(&self) -> usize {
+        match self.param {
+            AttitudeParam::Quaternion => 4,
+            AttitudeParam::RotationError | AttitudeParam::EulerZyx => 3,
+        }
+    }
+
+    /// ∂(h2(q) v)/∂(attitude error) as a 3 × 4 matrix, the last column zero when the block
+    /// has 3 error columns (the matrix [`Self::write_jacobian`] writes).
+    #[inline]
+    pub fn jacobian(&self, x: &[f64], q: &Quat, v: &Vector3<f64>) -> Matrix3x4<f64> {
+        let mut j = Matrix3x4::zeros();
+        match self.param {
+            AttitudeParam::Quaternion => j = h1(q, v),
+            AttitudeParam::RotationError => {
+                j.fixed_view_mut::<3, 3>(0, 0).copy_from(&rotation_error_jacobian(q, v));
+            }
+            AttitudeParam::EulerZyx => {
+                let e = euler_at(x, self.x_offset);
+                j.fixed_view_mut::<3, 3>(0, 0).copy_from(&euler_attitude_jacobian(&e, v));
+            }
+        }
+        j
+    }
+
+    /// The attitude error of a rotation of the estimate by a small angle about the navigation
+    /// frame's vertical axis z (q = q_z(δψ) ⊗ q̂), per radian: the error-state direction that
+    /// changes heading only (zero-padded to 4 for 3 error columns).
+    ///
+    /// Additive quaternion: ½ (0, e_z) ⊗ q̂; rotation error: q̂⁻¹ e_z q̂ (body-frame axis);
+    /// ZYX Euler angles: (0, 0, 1).
+    #[inline]
+    pub fn yaw_direction(&self, q: &Quat) -> Vector4<f64> {
+        match self.param {
+            AttitudeParam::Quaternion => {
+                magyq_geometry::quat_mul(&Quat::new(0.0, 0.0, 0.0, 0.5), q)
+            }
+            AttitudeParam::RotationError => {
+                let u = h2(q).transpose() * Vector3::z();
+                Vector4::new(u[0], u[1], u[2], 0.0)
+            }
+            AttitudeParam::EulerZyx => Vector4::new(0.0, 0.0, 1.0, 0.0),
+        }
+    }
+
+    /// Writes a 1-row Jacobian (the first [`Self::columns`] entries of `row`) into `h` at
+    /// (row0, dx_offset).
+    #[inline]
+    pub fn write_row(&self, h: &mut MatWriter<'_>, row0: usize, row: &Vector4<f64>) {
+        match self.columns() {
+            4 => h.set_block(row0, self.dx_offset, &row.transpose()),
+            _ => h.set_block(row0, self.dx_offset, &row.fixed_rows::<3>(0).transpose()),
         }
     }
 }

@@ -60,6 +60,10 @@ pub struct EulerKinematicsSpec {
     /// Gimbal-lock clamp: smallest |cos θ| used in W(e) (0 < value ≤ 1); |tan θ| and
     /// |1/cos θ| never exceed its inverse. Default 1e-3 (pitch within 0.057° of ±90°).
     pub min_cos_pitch: f64,
+    /// Rate-proportional gyro noise density k, 1/√Hz: each axis' white-noise density becomes
+    /// √(N² + (k‖ω̂‖)²), for scale-factor and misalignment errors that grow with the rate.
+    /// Default 0.
+    pub gyro_scale_noise_sqrt_s: f64,
 }
 
 impl Default for EulerKinematicsSpec {
@@ -72,6 +76,7 @@ impl Default for EulerKinematicsSpec {
             initial_gyro_bias_std_rad_s: rate_noise::DEFAULT_BIAS_STD,
             initial_gyro_bias: InitialGyroBias::StaticWindow,
             min_cos_pitch: 1e-3,
+            gyro_scale_noise_sqrt_s: 0.0,
         }
     }
 }
@@ -88,6 +93,7 @@ impl EulerKinematicsSpec {
                 bias_std: self.initial_gyro_bias_std_rad_s,
                 initial_bias: self.initial_gyro_bias,
                 gyro_sample: self.gyro_sample,
+                scale_noise: self.gyro_scale_noise_sqrt_s,
             },
         )?;
         positive(path, "min_cos_pitch", self.min_cos_pitch)?;
@@ -168,7 +174,7 @@ impl EulerKinematicsModel {
         f.fixed_view_mut::<3, 3>(0, 3).copy_from(&g);
         f.fixed_view_mut::<3, 3>(3, 3).copy_from(&i3);
         let mut qn = SMatrix::<f64, 6, 6>::zeros();
-        qn.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.noise.attitude_q(&g, dt_s));
+        qn.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.noise.attitude_q(&g, dt_s, &u));
         qn.fixed_view_mut::<3, 3>(3, 3).copy_from(&self.noise.bias_q(dt_s));
         Transition { x_next, f, q: qn, increment: quat_from_rotation_vector(&(u * dt_s)) }
     }

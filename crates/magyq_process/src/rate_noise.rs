@@ -36,6 +36,9 @@ pub struct RateNoise {
     pub initial_bias: InitialGyroBias,
     /// Which gyroscope reading a step holds.
     pub gyro_sample: GyroSample,
+    /// Rate-proportional noise density k, 1/√Hz: the white-noise density of each axis becomes
+    /// √(N² + (k‖ω̂‖)²) (scale-factor and misalignment errors grow with the rate).
+    pub scale_noise: f64,
 }
 
 /// The spec fields every rate-bias model has, as read from TOML.
@@ -53,6 +56,8 @@ pub struct RateNoiseFields {
     pub initial_bias: InitialGyroBias,
     /// `gyro_sample`.
     pub gyro_sample: GyroSample,
+    /// `gyro_scale_noise_sqrt_s`.
+    pub scale_noise: f64,
 }
 
 impl RateNoise {
@@ -62,6 +67,7 @@ impl RateNoise {
         non_negative_each(path, "gyro_bias_rw_rad_s_sqrt_s", &f.bias_rw)?;
         positive(path, "initial_attitude_std_rad", f.attitude_std)?;
         non_negative(path, "initial_gyro_bias_std_rad_s", f.bias_std)?;
+        non_negative(path, "gyro_scale_noise_sqrt_s", f.scale_noise)?;
         Ok(Self {
             gyro_noise: Vector3::from(f.gyro_noise),
             bias_rw: Vector3::from(f.bias_rw),
@@ -69,17 +75,21 @@ impl RateNoise {
             bias_std: f.bias_std,
             initial_bias: f.initial_bias,
             gyro_sample: f.gyro_sample,
+            scale_noise: f.scale_noise,
         })
     }
 
     /// Attitude-block noise G·diag(N²/Ts)·Gᵀ: the per-sample rate noise (variance N²/Ts)
-    /// enters the step exactly like a bias error, so G = ∂x_att⁺/∂b = F_att,bias.
+    /// enters the step exactly like a bias error, so G = ∂x_att⁺/∂b = F_att,bias. With a
+    /// rate-proportional density k, N² becomes N² + (k‖ω̂‖)² (`rate_rad_s` = ω̂ = y_g − b̂).
     pub fn attitude_q<const R: usize>(
         &self,
         g: &SMatrix<f64, R, 3>,
         dt_s: f64,
+        rate_rad_s: &Vector3<f64>,
     ) -> SMatrix<f64, R, R> {
-        let d = Matrix3::from_diagonal(&self.gyro_noise.map(|n| n * n / dt_s));
+        let extra = (self.scale_noise * rate_rad_s.norm()).powi(2);
+        let d = Matrix3::from_diagonal(&self.gyro_noise.map(|n| (n * n + extra) / dt_s));
         g * d * g.transpose()
     }
 

@@ -44,6 +44,10 @@ pub struct RotationErrorKinematicsSpec {
     pub initial_gyro_bias_std_rad_s: f64,
     /// Where the bias starts: `"static_window"` (default) or `"zero"`.
     pub initial_gyro_bias: InitialGyroBias,
+    /// Rate-proportional gyro noise density k, 1/√Hz: each axis' white-noise density becomes
+    /// √(N² + (k‖ω̂‖)²), for scale-factor and misalignment errors that grow with the rate.
+    /// Default 0.
+    pub gyro_scale_noise_sqrt_s: f64,
 }
 
 impl Default for RotationErrorKinematicsSpec {
@@ -55,6 +59,7 @@ impl Default for RotationErrorKinematicsSpec {
             initial_attitude_std_rad: rate_noise::DEFAULT_ATTITUDE_STD,
             initial_gyro_bias_std_rad_s: rate_noise::DEFAULT_BIAS_STD,
             initial_gyro_bias: InitialGyroBias::StaticWindow,
+            gyro_scale_noise_sqrt_s: 0.0,
         }
     }
 }
@@ -71,6 +76,7 @@ impl RotationErrorKinematicsSpec {
                 bias_std: self.initial_gyro_bias_std_rad_s,
                 initial_bias: self.initial_gyro_bias,
                 gyro_sample: self.gyro_sample,
+                scale_noise: self.gyro_scale_noise_sqrt_s,
             },
         )?;
         let layout = StateLayout::new()
@@ -123,7 +129,7 @@ impl RotationErrorKinematicsModel {
         f.fixed_view_mut::<3, 3>(0, 3).copy_from(&g);
         f.fixed_view_mut::<3, 3>(3, 3).copy_from(&Matrix3::identity());
         let mut qn = SMatrix::<f64, 6, 6>::zeros();
-        qn.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.noise.attitude_q(&g, dt_s));
+        qn.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.noise.attitude_q(&g, dt_s, &(gyro_b - b)));
         qn.fixed_view_mut::<3, 3>(3, 3).copy_from(&self.noise.bias_q(dt_s));
         Transition { x_next, f, q: qn, increment: q_w }
     }

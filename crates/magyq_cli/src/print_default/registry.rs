@@ -6,7 +6,8 @@
 
 use magyq_filters::{EkfSpec, FilterSpec, GyIntSpec, MadgwickSpec, MahonySpec, QuestSpec};
 use magyq_measurement::{
-    AguSpec, MaruSpec, MeasurementModelSpec, QsfAccelerationSpec, QsfMagneticSpec,
+    AguSpec, HeadingMagneticSpec, InertialGravitySpec, MaruSpec, MeasurementModelSpec,
+    QsfAccelerationSpec, QsfMagneticSpec, ZeroRateSpec,
 };
 use magyq_process::{
     EulerKinematicsSpec, GyroQuaternionSpec, ProcessModelSpec, QuaternionKinematicsSpec,
@@ -202,6 +203,30 @@ pub static PARTS: &[Part] = &[
         QsfAccelerationSpec,
         "filter.updates",
         "quasi-static acceleration field update (Eqs 36–38)"
+    ),
+    part!(
+        "inertial_gravity",
+        MeasurementModel,
+        Measurement,
+        InertialGravitySpec,
+        "filter.updates",
+        "gravity direction from the accelerometer low-passed in a strapdown frame (Eqs 36–37)"
+    ),
+    part!(
+        "heading_magnetic",
+        MeasurementModel,
+        Measurement,
+        HeadingMagneticSpec,
+        "filter.updates",
+        "heading-only magnetometer update with norm/dip disturbance rejection"
+    ),
+    part!(
+        "zero_rate",
+        MeasurementModel,
+        Measurement,
+        ZeroRateSpec,
+        "filter.updates",
+        "rest detection and the zero-rate gyro bias update"
     ),
     part!(
         "magnetic_field",

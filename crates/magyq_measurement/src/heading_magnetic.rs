@@ -1,0 +1,431 @@
+//! Heading-only magnetometer update with magnetic disturbance rejection
+//! (`kind = "heading_magnetic"`).
+//!
+//! The field is rotated into the navigation frame with the estimate, m_n = h2(q̂) y_m, and only
+//! its horizontal direction is used (both NED and ENU have a vertical z axis):
+//!
+//! ```text
+//! ψ_m = atan2(m_n,y, m_n,x),   ψ_ref = atan2(m_ref,y, m_ref,x),   y = wrap(ψ_ref − ψ_m)
+//! H_attitude = dᵀ / (dᵀ d),    d = ∂(attitude error)/∂δψ of q = q_z(δψ) ⊗ q̂
+//! R = σ_d² / Δt_u
+//! ```
+//!
+//! H is the derivative of ψ_m along the heading direction alone (ψ_m grows by δψ when the
+//! estimate turns by δψ about z), so the magnetometer never pulls the tilt through the
+//! measurement model; tilt changes only through the correlations in P (decoupling as in
+//! Laidig & Seel 2023, VQF §III-C).
+//!
+//! Disturbances (VQF §III-D's criteria, relative tolerances): the field is accepted while
+//! |‖y_m‖/n_ref − 1| ≤ `norm_tolerance` and |δ − δ_ref| ≤ `dip_tolerance_rad`, with the dip
+//! δ = asin(m_n,z/‖m_n‖) and the references from the Earth vector of the magnetic detector.
+//! A new homogeneous field is accepted as reference (norm and dip) after it stayed consistent
+//! for `new_field_s` while the gyro turned at ≥ `new_field_min_rate_rad_s` (a field that
+//! keeps its norm and dip through rotations is homogeneous); after `max_rejection_s` of
+//! continuous rejection the current field becomes the reference (recovery trigger, x-io
+//! Fusion's idea). Both are counted.
+
+use magyq_ekf::{MatWriter, MeasurementModel, ModelError, StateLayout};
+use magyq_geometry::h2;
+use magyq_sensors::Epoch;
+use magyq_spec::{KeyPath, SpecError, non_negative, positive};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+use crate::common::{AttitudeSlot, check_common, require_attitude};
+use crate::spec::{BoxedMeasurement, MeasurementModelSpec};
+
+/// Spec of `kind = "heading_magnetic"`.
+///
+/// Needs a magnetic detector that gives the Earth's field as reference (`kind =
+/// "earth_magnetic"` with `max_norm_deviation = 0`: this update does its own tests).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HeadingMagneticSpec {
+    /// Heading noise density σ_d, rad·√s: R = σ_d²/Δt_u. Default 0.05.
+    pub sigma_density_rad_sqrt_s: f64,
+    /// Time between two updates, s (0: every epoch with a reading). Default 0.
+    pub update_interval_s: f64,
+    /// Largest accepted relative norm deviation |‖y_m‖/n_ref − 1|. Default 0.1.
+    pub norm_tolerance: f64,
+    /// Largest accepted dip deviation, rad. Default 10°.
+    pub dip_tolerance_rad: f64,
+    /// Learning time at the start, s: for this long every reading is used and the reference
+    /// norm and dip are the mean of the readings' (with the tilt then estimated), instead of
+    /// the detector's Earth vector, which a start from one moving sample gets wrong. 0: the
+    /// Earth vector's norm and dip from the start. Default 5.
+    pub learn_s: f64,
+    /// Undisturbed time needed before updates resume after a disturbance, s. Default 0.5.
+    pub min_undisturbed_s: f64,
+    /// A consistent new field becomes the reference after this long, s (0: never). Default 20.
+    pub new_field_s: f64,
+    /// Gyro rate that counts towards `new_field_s`, rad/s. Default 20°/s.
+    pub new_field_min_rate_rad_s: f64,
+    /// After this long rejected, the current field becomes the reference, s (0: never).
+    /// Default 60.
+    pub max_rejection_s: f64,
+    /// Time constant with which an accepted field's norm and dip pull the reference, s (0:
+    /// fixed reference). Tracks the slow changes of a building's field. Default 20.
+    pub reference_tau_s: f64,
+    /// Smallest horizontal share ‖m_n,xy‖/‖m_n‖ for a heading, else no update. Default 0.05.
+    pub min_horizontal: f64,
+    /// Rate ω_ref of the R inflation 1 + (‖y_g‖/ω_ref)², rad/s (0: none): a reading a few
+    /// milliseconds off the gyro's time stamps gives a heading error that grows with the
+    /// rate. Default 0.
+    pub rate_inflation_rad_s: f64,
+    /// Largest accepted |y|, rad (0: no limit). A larger innovation from a field that passed
+    /// the norm and dip tests is skipped, unless such innovations persisted for
+    /// `innovation_recovery_s` (then the heading itself is wrong, not the field). Unlike a χ²
+    /// gate this does not depend on P, which a heading update makes small. Default 0.
+    pub max_innovation_rad: f64,
+    /// Time of persistent large innovations after which they are accepted, s. Default 5.
+    pub innovation_recovery_s: f64,
+    /// Chi-square gate on the NIS (1 dof). Default none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub chi2_gate: Option<f64>,
+    /// Factor on R. Default 1.0.
+    pub r_inflation: f64,
+}
+
+impl Default for HeadingMagneticSpec {
+    fn default() -> Self {
+        Self {
+            sigma_density_rad_sqrt_s: 0.05,
+            update_interval_s: 0.0,
+            norm_tolerance: 0.1,
+            dip_tolerance_rad: 10f64.to_radians(),
+            learn_s: 5.0,
+            min_undisturbed_s: 0.5,
+            new_field_s: 20.0,
+            new_field_min_rate_rad_s: 20f64.to_radians(),
+            max_rejection_s: 60.0,
+            reference_tau_s: 20.0,
+            min_horizontal: 0.05,
+            rate_inflation_rad_s: 0.0,
+            max_innovation_rad: 0.0,
+            innovation_recovery_s: 5.0,
+            chi2_gate: None,
+            r_inflation: 1.0,
+        }
+    }
+}
+
+impl HeadingMagneticSpec {
+    /// Validates the spec against `layout` and builds the model.
+    pub fn build_model(
+        &self,
+        path: &KeyPath,
+        layout: &StateLayout,
+    ) -> Result<HeadingMagnetic, SpecError> {
+        positive(path, "sigma_density_rad_sqrt_s", self.sigma_density_rad_sqrt_s)?;
+        non_negative(path, "update_interval_s", self.update_interval_s)?;
+        positive(path, "norm_tolerance", self.norm_tolerance)?;
+        positive(path, "dip_tolerance_rad", self.dip_tolerance_rad)?;
+        non_negative(path, "learn_s", self.learn_s)?;
+        non_negative(path, "min_undisturbed_s", self.min_undisturbed_s)?;
+        non_negative(path, "new_field_s", self.new_field_s)?;
+        non_negative(path, "new_field_min_rate_rad_s", self.new_field_min_rate_rad_s)?;
+        non_negative(path, "max_rejection_s", self.max_rejection_s)?;
+        non_negative(path, "rate_inflation_rad_s", self.rate_inflation_rad_s)?;
+        non_negative(path, "reference_tau_s", self.reference_tau_s)?;
+        non_negative(path, "max_innovation_rad", self.max_innovation_rad)?;
+        non_negative(path, "innovation_recovery_s", self.innovation_recovery_s)?;
+        if !(self.min_horizontal > 0.0 && self.min_horizontal < 1.0) {
+            return Err(SpecError::new(path.key("min_horizontal"), "must be in (0, 1)"));
+        }
+        check_common(path, self.chi2_gate, self.r_inflation)?;
+        Ok(HeadingMagnetic {
+            attitude: require_attitude(layout, path)?,
+            spec: self.clone(),
+            earth: None,
+            reference: None,
+            candidate: None,
+            candidate_s: 0.0,
+            undisturbed_s: 0.0,
+            rejected_s: 0.0,
+            since_update_s: 0.0,
+            last_index: None,
+            large_innovation_s: 0.0,
+            learning: None,
+            counts: DisturbanceCounts::default(),
+        })
+    }
+}
+
+#[typetag::serde(name = "heading_magnetic")]
+impl MeasurementModelSpec for HeadingMagneticSpec {
+    fn build(&self, path: &KeyPath, layout: &StateLayout) -> Result<BoxedMeasurement, SpecError> {
+        Ok(Box::new(self.build_model(path, layout)?))
+    }
+}
+
+/// Norm and dip of a field, the quantities the disturbance test compares.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FieldShape {
+    /// ‖m‖, µT.
+    pub norm_ut: f64,
+    /// Dip δ = asin(m_z/‖m‖) in the navigation frame, rad.
+    pub dip_rad: f64,
+}
+
+impl FieldShape {
+    /// Shape of a nav-frame vector; None when it is zero or not finite.
+    pub fn of(m_n: &Vector3<f64>) -> Option<Self> {
+        let n = m_n.norm();
+        (n > 0.0 && n.is_finite())
+            .then(|| Self { norm_ut: n, dip_rad: (m_n[2] / n).clamp(-1.0, 1.0).asin() })
+    }
+
+    /// Within the relative norm and the dip tolerances of `reference`.
+    pub fn matches(&self, reference: &FieldShape, norm_tol: f64, dip_tol_rad: f64) -> bool {
+        (self.norm_ut / reference.norm_ut - 1.0).abs() <= norm_tol
+            && (self.dip_rad - reference.dip_rad).abs() <= dip_tol_rad
+    }
+}
+
+/// What the disturbance logic did during a run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct DisturbanceCounts {
+    /// Readings rejected as disturbed.
+    pub rejected: u64,
+    /// New homogeneous fields accepted as reference.
+    pub new_fields: u64,
+    /// Recoveries after `max_rejection_s`.
+    pub recoveries: u64,
+    /// Readings skipped for an innovation above `max_innovation_rad`.
+    pub large_innovations: u64,
+}
+
+/// The update built from a [`HeadingMagneticSpec`].
+#[derive(Debug, Clone)]
+pub struct HeadingMagnetic {
+    attitude: AttitudeSlot,
+    spec: HeadingMagneticSpec,
+    /// The Earth vector of the detector (heading reference), nav frame.
+    earth: Option<Vector3<f64>>,
+    /// Norm and dip the readings are compared with.
+    reference: Option<FieldShape>,
+    candidate: Option<FieldShape>,
+    candidate_s: f64,
+    undisturbed_s: f64,
+    rejected_s: f64,
+    since_update_s: f64,
+    last_index: Option<u64>,
+    /// How long the innovations of accepted fields have stayed above `max_innovation_rad`.
+    large_innovation_s: f64,
+    /// Sums of norm and dip, count and elapsed time while learning the reference.
+    learning: Option<(f64, f64, u32, f64)>,
+    counts: DisturbanceCounts,
+}
+
+/// Angle wrapped into (−π, π].
+fn wrap(a: f64) -> f64 {
+    let t = std::f64::consts::TAU;
+    let w = a - t * (a / t).round();
+    if w <= -std::f64::consts::PI { w + t } else { w }
+}
+
+impl HeadingMagnetic {
+    /// The counters of the disturbance logic.
+    pub fn counts(&self) -> DisturbanceCounts {
+        self.counts
+    }
+
+    /// The current reference norm and dip, once known.
+    pub fn reference(&self) -> Option<FieldShape> {
+        self.reference
+    }
+
+    /// While learning the reference: adds `now` to the means and returns true; at the end of
+    /// the learning time the means become the reference.
+    fn learn(&mut self, now: FieldShape, dt_s: f64) -> bool {
+        let Some((norm_sum, dip_sum, n, t)) = self.learning.as_mut() else { return false };
+        *norm_sum += now.norm_ut;
+        *dip_sum += now.dip_rad;
+        *n += 1;
+        *t += dt_s;
+        if *t >= self.spec.learn_s {
+            let k = f64::from(*n);
+            self.reference = Some(FieldShape { norm_ut: *norm_sum / k, dip_rad: *dip_sum / k });
+            self.learning = None;
+            self.undisturbed_s = self.spec.min_undisturbed_s;
+        }
+        true
+    }
+
+    /// Runs the disturbance logic on one reading of shape `now`, `dt_s` after the previous
+    /// epoch; returns whether the reading is accepted.
+    fn accept(&mut self, now: FieldShape, dt_s: f64, rate_rad_s: f64) -> bool {
+        let s = &self.spec;
+        let Some(reference) = self.reference else { return false };
+        let (n_tol, d_tol) = (s.norm_tolerance, s.dip_tolerance_rad);
+        // a candidate new field: consistent shape while the sensor turns
+        match self.candidate {
+            Some(c) if now.matches(&c, n_tol, d_tol) => {
+                let a = (dt_s / 0.5).min(1.0);
+                self.candidate = Some(FieldShape {
+                    norm_ut: c.norm_ut + a * (now.norm_ut - c.norm_ut),
+                    dip_rad: c.dip_rad + a * (now.dip_rad - c.dip_rad),
+                });
+                if rate_rad_s >= s.new_field_min_rate_rad_s {
+                    self.candidate_s += dt_s;
+                }
+            }
+            _ => {
+                self.candidate = Some(now);
+                self.candidate_s = 0.0;
+            }
+        }
+        let mut ok = now.matches(&reference, n_tol, d_tol);
+        if !ok
+            && s.new_field_s > 0.0
+            && self.candidate_s >= s.new_field_s
+            && let Some(c) = self.candidate
+        {
+            self.reference = Some(c);
+            self.counts.new_fields += 1;
+            ok = now.matches(&c, n_tol, d_tol);
+            self.undisturbed_s = s.min_undisturbed_s;
+        }
+        if !ok && s.max_rejection_s > 0.0 && self.rejected_s + dt_s >= s.max_rejection_s {
+            self.reference = Some(now);
+            self.counts.recoveries += 1;
+            ok = true;
+            self.undisturbed_s = s.min_undisturbed_s;
+        }
+        if ok {
+            self.undisturbed_s += dt_s;
+            self.rejected_s = 0.0;
+            if s.reference_tau_s > 0.0
+                && let Some(r) = self.reference.as_mut()
+            {
+                let a = (dt_s / s.reference_tau_s).min(1.0);
+                r.norm_ut += a * (now.norm_ut - r.norm_ut);
+                r.dip_rad += a * (now.dip_rad - r.dip_rad);
+            }
+        } else {
+            self.counts.rejected += 1;
+            self.undisturbed_s = 0.0;
+            self.rejected_s += dt_s;
+        }
+        ok && self.undisturbed_s >= s.min_undisturbed_s
+    }
+}
+
+impl MeasurementModel<Epoch> for HeadingMagnetic {
+    fn name(&self) -> &str {
+        "heading_magnetic"
+    }
+
+    fn dim(&self) -> usize {
+        1
+    }
+
+    fn counters(&self) -> Vec<(&'static str, u64)> {
+        let c = self.counts;
+        vec![
+            ("rejected", c.rejected),
+            ("new_fields", c.new_fields),
+            ("recoveries", c.recoveries),
+            ("large_innovations", c.large_innovations),
+        ]
+    }
+
+    fn chi2_gate(&self) -> Option<f64> {
+        self.spec.chi2_gate
+    }
+
+    fn measure(
+        &mut self,
+        ctx: &Epoch,
+        x: &[f64],
+        y: &mut [f64],
+        h: &mut MatWriter<'_>,
+        r: &mut MatWriter<'_>,
+    ) -> Result<bool, ModelError> {
+        let consecutive = self.last_index.is_some_and(|i| i + 1 == ctx.index);
+        self.last_index = Some(ctx.index);
+        let dt_s = if consecutive { ctx.dt_s } else { 0.0 };
+        self.since_update_s += dt_s;
+        if ctx.mag.earth_reference
+            && let Some(m) = ctx.mag.reference_nav
+            && self.earth.is_none()
+        {
+            self.earth = Some(m);
+            if self.spec.learn_s > 0.0 {
+                self.learning = Some((0.0, 0.0, 0, 0.0));
+            } else {
+                self.reference = FieldShape::of(&m);
+            }
+        }
+        let (Some(earth), Some(y_m)) = (self.earth, ctx.sample.mag_b_ut) else {
+            return Ok(false);
+        };
+        let q = self.attitude.quat(x);
+        let m_n = h2(&q) * y_m;
+        let Some(now) = FieldShape::of(&m_n) else { return Ok(false) };
+        let rate = ctx.sample.gyro_b.map_or(0.0, |g| g.norm());
+        let learning = self.learn(now, dt_s);
+        if !learning && !self.accept(now, dt_s, rate) {
+            return Ok(false);
+        }
+        if self.since_update_s < self.spec.update_interval_s {
+            return Ok(false);
+        }
+        let horizontal = m_n.xy().norm();
+        if horizontal < self.spec.min_horizontal * now.norm_ut || earth.xy().norm() == 0.0 {
+            return Ok(false);
+        }
+        let psi_m = m_n[1].atan2(m_n[0]);
+        let psi_ref = earth[1].atan2(earth[0]);
+        let innovation = wrap(psi_ref - psi_m);
+        let limit = self.spec.max_innovation_rad;
+        if !learning && limit > 0.0 && innovation.abs() > limit {
+            self.large_innovation_s += dt_s;
+            if self.large_innovation_s < self.spec.innovation_recovery_s {
+                self.counts.large_innovations += 1;
+                self.since_update_s = 0.0;
+                return Ok(false);
+            }
+        } else {
+            self.large_innovation_s = 0.0;
+        }
+        let dt_u = std::mem::replace(&mut self.since_update_s, 0.0);
+        if dt_u <= 0.0 {
+            return Ok(false);
+        }
+        y[0] = innovation;
+        let d = self.attitude.yaw_direction(&q);
+        self.attitude.write_row(h, 0, &(d / d.norm_squared()));
+        let sd = self.spec.sigma_density_rad_sqrt_s;
+        let w_ref = self.spec.rate_inflation_rad_s;
+        let rate_factor = if w_ref > 0.0 { 1.0 + (rate / w_ref).powi(2) } else { 1.0 };
+        r.set(0, 0, sd * sd / dt_u * self.spec.r_inflation * rate_factor);
+        Ok(true)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wrap_is_into_minus_pi_pi() {
+        use std::f64::consts::PI;
+        assert!((wrap(3.0 * PI / 2.0) + PI / 2.0).abs() < 1e-12);
+        assert!((wrap(-3.0 * PI / 2.0) - PI / 2.0).abs() < 1e-12);
+        assert!((wrap(PI) - PI).abs() < 1e-12);
+        assert!((wrap(-PI) - PI).abs() < 1e-12);
+        assert!((wrap(0.1) - 0.1).abs() < 1e-15);
+    }
+
+    #[test]
+    fn field_shape_tolerances_are_relative_norm_and_absolute_dip() {
+        let r = FieldShape { norm_ut: 50.0, dip_rad: 1.0 };
+        assert!(FieldShape { norm_ut: 54.0, dip_rad: 1.1 }.matches(&r, 0.1, 0.15));
+        assert!(!FieldShape { norm_ut: 56.0, dip_rad: 1.0 }.matches(&r, 0.1, 0.15));
+        assert!(!FieldShape { norm_ut: 50.0, dip_rad: 1.2 }.matches(&r, 0.1, 0.15));
+        let s = FieldShape::of(&Vector3::new(20.0, 0.0, 20.0)).unwrap();
+        assert!((s.dip_rad - std::f64::consts::FRAC_PI_4).abs() < 1e-12);
+        assert!(FieldShape::of(&Vector3::zeros()).is_none());
+    }
+}

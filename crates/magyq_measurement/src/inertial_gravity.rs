@@ -1,0 +1,214 @@
+//! Gravity-direction update from the accelerometer low-pass filtered in an almost-inertial
+//! frame (`kind = "inertial_gravity"`; the inclination correction of Laidig & Seel 2023, VQF
+//! §III-B, as an EKF measurement).
+//!
+//! The strapdown frame I follows the body with the filter's own one-step rotations q̂_ω
+//! (`Epoch::increment`): q_I_b ← q_I_b ⊗ q̂_ω. The specific force is rotated into I, low-pass
+//! filtered there (second-order Butterworth, time constant τ), and rotated back into the body
+//! frame: f̄_b = h2(q_I_b)ᵀ LP(h2(q_I_b) (y_a − b̂_a)). Gravity is constant in I, while the
+//! accelerations of a hand-held motion average out over τ (bounded velocity), so f̄_b is a
+//! gravity measurement also during motion. The update is the gravity vector update of
+//! Eqs 36–37 on f̄_b, with the reference scaled to ‖f̄_b‖ (only the direction is compared):
+//!
+//! ```text
+//! y = ĝ_n ‖f̄_b‖ − h2(q̂) f̄_b,    H_attitude = ∂(h2(q) f̄_b)/∂(attitude error),
+//! R = σ_d² / Δt_u · I3            (Δt_u: time since the previous update of this model)
+//! ```
+//!
+//! σ_d is a noise *density*, so the correction's time constant does not change with the
+//! sample rate or the update interval. f̄_b carries no accelerometer-bias columns (b̂_a enters
+//! f̄_b through the filter; it is not made observable by this update).
+
+use magyq_ekf::{MatWriter, MeasurementModel, ModelError, StateLayout};
+use magyq_geometry::{Quat, h2, identity, quat_mul};
+use magyq_sensors::Epoch;
+use magyq_spec::{KeyPath, SpecError, non_negative, positive};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+use crate::common::{
+    AttitudeSlot, blocks, check_common, optional_vector, require_attitude, vec3_at,
+};
+use crate::lowpass::Lowpass3;
+use crate::spec::{BoxedMeasurement, MeasurementModelSpec};
+
+/// Spec of `kind = "inertial_gravity"`.
+///
+/// Needs an acceleration detector that gives the Earth's gravity as reference (e.g.
+/// `[filter.detectors.acc] kind = "earth_gravity"`, `max_norm_deviation = 0`); the last
+/// reference seen is kept for epochs where the detector gives none.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct InertialGravitySpec {
+    /// Time constant τ of the low-pass filter in the strapdown frame, s. Default 3.0 (VQF's
+    /// τ_acc).
+    pub tau_s: f64,
+    /// Noise density σ_d of f̄_b, m/s²·√s: R = σ_d²/Δt_u per axis. Default 0.05.
+    pub sigma_density_m_s2_sqrt_s: f64,
+    /// Time between two updates, s (0: every epoch). Default 0.
+    pub update_interval_s: f64,
+    /// No update within this time after the filter (re)starts, s (the low-pass output is the
+    /// mean of the readings since the start for the first τ). Default 1.0.
+    pub warmup_s: f64,
+    /// Largest accepted |‖f̄_b‖ − ‖g‖|, m/s² (0: no test). Default 0.
+    pub max_norm_deviation_m_s2: f64,
+    /// Chi-square gate on the NIS (3 dof). Default none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub chi2_gate: Option<f64>,
+    /// Factor on R. Default 1.0.
+    pub r_inflation: f64,
+}
+
+impl Default for InertialGravitySpec {
+    fn default() -> Self {
+        Self {
+            tau_s: 3.0,
+            sigma_density_m_s2_sqrt_s: 0.05,
+            update_interval_s: 0.0,
+            warmup_s: 1.0,
+            max_norm_deviation_m_s2: 0.0,
+            chi2_gate: None,
+            r_inflation: 1.0,
+        }
+    }
+}
+
+impl InertialGravitySpec {
+    /// Validates the spec against `layout` and builds the model.
+    pub fn build_model(
+        &self,
+        path: &KeyPath,
+        layout: &StateLayout,
+    ) -> Result<InertialGravity, SpecError> {
+        positive(path, "tau_s", self.tau_s)?;
+        positive(path, "sigma_density_m_s2_sqrt_s", self.sigma_density_m_s2_sqrt_s)?;
+        non_negative(path, "update_interval_s", self.update_interval_s)?;
+        non_negative(path, "warmup_s", self.warmup_s)?;
+        non_negative(path, "max_norm_deviation_m_s2", self.max_norm_deviation_m_s2)?;
+        check_common(path, self.chi2_gate, self.r_inflation)?;
+        Ok(InertialGravity {
+            attitude: require_attitude(layout, path)?,
+            accel_bias: optional_vector(layout, path, blocks::ACCEL_BIAS, 3)?.map(|(xo, _)| xo),
+            spec: self.clone(),
+            lowpass: Lowpass3::new(self.tau_s),
+            q_i_from_body: identity(),
+            last_index: None,
+            since_start_s: 0.0,
+            since_update_s: 0.0,
+            reference_nav: None,
+        })
+    }
+}
+
+#[typetag::serde(name = "inertial_gravity")]
+impl MeasurementModelSpec for InertialGravitySpec {
+    fn build(&self, path: &KeyPath, layout: &StateLayout) -> Result<BoxedMeasurement, SpecError> {
+        Ok(Box::new(self.build_model(path, layout)?))
+    }
+}
+
+/// The update built from an [`InertialGravitySpec`]; holds the strapdown frame and the filter.
+#[derive(Debug, Clone)]
+pub struct InertialGravity {
+    attitude: AttitudeSlot,
+    accel_bias: Option<usize>,
+    spec: InertialGravitySpec,
+    lowpass: Lowpass3,
+    q_i_from_body: Quat,
+    last_index: Option<u64>,
+    since_start_s: f64,
+    since_update_s: f64,
+    reference_nav: Option<Vector3<f64>>,
+}
+
+impl InertialGravity {
+    /// The low-passed specific force in the body frame f̄_b, once the filter has an input.
+    pub fn filtered_body(&self) -> Option<Vector3<f64>> {
+        self.lowpass.value().map(|a_i| h2(&self.q_i_from_body).transpose() * a_i)
+    }
+
+    /// Advances the strapdown frame and the filter by one epoch; restarts both when an epoch
+    /// was skipped or the propagation gave no increment.
+    fn advance(&mut self, ctx: &Epoch, x: &[f64]) {
+        let consecutive = self.last_index.is_some_and(|i| i + 1 == ctx.index);
+        self.last_index = Some(ctx.index);
+        match (consecutive, ctx.increment) {
+            (true, Some(dq)) => {
+                let q = quat_mul(&self.q_i_from_body, &dq);
+                self.q_i_from_body = q / q.norm();
+                self.since_start_s += ctx.dt_s;
+                self.since_update_s += ctx.dt_s;
+            }
+            _ => {
+                // I starts at the estimate, so f̄ in I is close to the nav-frame gravity
+                self.q_i_from_body = self.attitude.quat(x);
+                self.lowpass.reset();
+                self.since_start_s = 0.0;
+                self.since_update_s = 0.0;
+            }
+        }
+        if let Some(y_a) = ctx.sample.acc_b {
+            let b_a = self.accel_bias.map_or_else(Vector3::zeros, |xo| vec3_at(x, xo));
+            let a_i = h2(&self.q_i_from_body) * (y_a - b_a);
+            if a_i.iter().all(|v| v.is_finite()) {
+                self.lowpass.push(&a_i, ctx.dt_s);
+            }
+        }
+        if ctx.acc.earth_reference
+            && let Some(r) = ctx.acc.reference_nav
+        {
+            self.reference_nav = Some(r);
+        }
+    }
+}
+
+impl MeasurementModel<Epoch> for InertialGravity {
+    fn name(&self) -> &str {
+        "inertial_gravity"
+    }
+
+    fn dim(&self) -> usize {
+        3
+    }
+
+    fn chi2_gate(&self) -> Option<f64> {
+        self.spec.chi2_gate
+    }
+
+    fn measure(
+        &mut self,
+        ctx: &Epoch,
+        x: &[f64],
+        y: &mut [f64],
+        h: &mut MatWriter<'_>,
+        r: &mut MatWriter<'_>,
+    ) -> Result<bool, ModelError> {
+        self.advance(ctx, x);
+        if self.since_start_s < self.spec.warmup_s
+            || self.since_update_s < self.spec.update_interval_s
+            || self.since_update_s <= 0.0
+        {
+            return Ok(false);
+        }
+        let (Some(g_ref), Some(f_b)) = (self.reference_nav, self.filtered_body()) else {
+            return Ok(false);
+        };
+        let dt_u = std::mem::replace(&mut self.since_update_s, 0.0);
+        let norm = f_b.norm();
+        let g_norm = g_ref.norm();
+        if !(norm > 0.0 && g_norm > 0.0) {
+            return Ok(false);
+        }
+        let tol = self.spec.max_norm_deviation_m_s2;
+        if tol > 0.0 && (norm - g_norm).abs() > tol {
+            return Ok(false);
+        }
+        let q = self.attitude.quat(x);
+        let residual = g_ref * (norm / g_norm) - h2(&q) * f_b;
+        y.copy_from_slice(residual.as_slice());
+        self.attitude.write_jacobian(h, 0, x, &q, &f_b);
+        let sd = self.spec.sigma_density_m_s2_sqrt_s;
+        r.set_diagonal_block(0, &[sd * sd / dt_u * self.spec.r_inflation; 3]);
+        Ok(true)
+    }
+}
