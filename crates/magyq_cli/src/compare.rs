@@ -10,6 +10,7 @@ use crate::CliError;
 use crate::configs_arg::load_configs;
 use crate::json_out::{is_stdout, write_json};
 use crate::progress::RunBar;
+use crate::references_arg::load_references;
 
 /// Arguments of `magyq compare`.
 #[derive(Debug, clap::Args)]
@@ -26,6 +27,11 @@ pub struct CompareArgs {
     /// Also score with the tyrex metric (mean error angle over the scored samples).
     #[arg(long)]
     pub tyrex_metric: bool,
+    /// A folder of another estimator's estimate CSVs, `<recording>.csv` each (e.g. from
+    /// tools/peers/vqf_estimates.py), scored as one more column named by their `filter=`
+    /// (repeatable); a missing or mismatched file is a failed run of that column.
+    #[arg(long = "reference-dir", value_name = "DIR")]
+    pub reference_dir: Vec<PathBuf>,
     /// Print nothing but errors (and the JSON if `--json -`).
     #[arg(long)]
     pub quiet: bool,
@@ -46,11 +52,14 @@ pub(crate) fn fail_on_errors(report: &CompareReport) -> Result<(), CliError> {
 
 pub(crate) fn run(args: &CompareArgs) -> Result<(), CliError> {
     let configs = load_configs(&args.configs)?;
+    let references = load_references(&args.reference_dir, &configs)?;
     let recordings = collect_recordings(&args.input).map_err(CliError::run)?;
-    let bar = RunBar::new((configs.len() * recordings.len()) as u64, args.quiet);
+    let columns = configs.len() + references.len();
+    let bar = RunBar::new((columns * recordings.len()) as u64, args.quiet);
     let opts = CompareOptions {
         tyrex_metric: args.tyrex_metric,
         progress: Some(&bar),
+        references: &references,
         ..Default::default()
     };
     let report = compare(&configs, &recordings, &opts);

@@ -15,6 +15,7 @@ mod eval;
 mod json_out;
 pub mod print_default;
 mod progress;
+mod references_arg;
 mod run;
 mod run_plot;
 pub mod shipped;

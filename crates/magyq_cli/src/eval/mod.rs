@@ -12,6 +12,7 @@ use crate::CliError;
 use crate::compare::fail_on_errors;
 use crate::configs_arg::load_configs;
 use crate::progress::RunBar;
+use crate::references_arg::load_references;
 use crate::shipped::{TYREX_PRESETS, tyrex_configs};
 
 pub use dataset::Dataset;
@@ -43,6 +44,11 @@ pub struct EvalArgs {
     /// Only trials whose name contains this text (repeatable).
     #[arg(long)]
     pub trials: Vec<String>,
+    /// A folder of another estimator's estimate CSVs, `<trial>.csv` each (e.g. from
+    /// tools/peers/vqf_estimates.py), scored with the same metric as one more column named by
+    /// their `filter=` (repeatable); a missing or mismatched file is a failed run of that column.
+    #[arg(long = "reference-dir", value_name = "DIR")]
+    pub reference_dir: Vec<PathBuf>,
     /// Print nothing but errors.
     #[arg(long)]
     pub quiet: bool,
@@ -55,6 +61,7 @@ pub(crate) fn run(args: &EvalArgs) -> Result<(), CliError> {
     } else {
         load_configs(&args.configs)?
     };
+    let references = load_references(&args.reference_dir, &configs)?;
     let mut prepared = dataset::prepare(args)?;
     if tyrex_defaults {
         let presets: Vec<&str> = TYREX_PRESETS.iter().map(|(p, _)| *p).collect();
@@ -68,10 +75,19 @@ pub(crate) fn run(args: &EvalArgs) -> Result<(), CliError> {
             eprintln!("warning: {note}");
         }
     }
-    let bar = RunBar::new((configs.len() * prepared.recordings.len()) as u64, args.quiet);
+    for r in &references {
+        prepared.notes.push(format!(
+            "reference column {}: estimates read from {}/<trial>.csv, scored like the configs",
+            r.name,
+            r.dir.display()
+        ));
+    }
+    let columns = configs.len() + references.len();
+    let bar = RunBar::new((columns * prepared.recordings.len()) as u64, args.quiet);
     let opts = CompareOptions {
         tyrex_metric: args.dataset == Dataset::Tyrex,
         progress: Some(&bar),
+        references: &references,
         ..Default::default()
     };
     let report = compare(&configs, &prepared.recordings, &opts);

@@ -59,6 +59,10 @@ pub struct ConfigInfo {
     pub name: String,
     /// Where it came from.
     pub source: String,
+    /// True for a reference column: a peer's estimates read from a folder of estimate CSVs
+    /// ([`super::ReferenceDir`]), not a filter run.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub reference: bool,
 }
 
 /// The whole comparison, in input order.

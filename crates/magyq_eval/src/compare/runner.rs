@@ -6,8 +6,8 @@ use magyq_filters::Filter;
 use magyq_io::{InputSpec, IoError, Record};
 
 use super::{
-    CompareReport, ConfigEntry, ConfigInfo, RecordingReport, RunOutcome, RunSink, RunStats,
-    SinkFactory, TraceRecorder,
+    CompareReport, ConfigEntry, ConfigInfo, RecordingReport, ReferenceDir, RunOutcome, RunSink,
+    RunStats, SinkFactory, TraceRecorder,
 };
 use crate::recording::Loaded;
 use crate::{Recording, RunError, TyrexMetric, run_filter};
@@ -35,25 +35,34 @@ pub struct CompareOptions<'a> {
     pub sinks: Option<&'a dyn SinkFactory>,
     /// Progress reports.
     pub progress: Option<&'a dyn Progress>,
+    /// Reference columns after the configs: estimate CSVs scored against the recordings as
+    /// read with the default `[input]` (see [`ReferenceDir`]).
+    pub references: &'a [ReferenceDir],
 }
 
 /// Runs every config on every recording: recordings in parallel, and the configs of a
 /// recording in parallel too (rayon work stealing keeps about one recording per core in
 /// memory). Each recording is read once. A failing run or an unreadable recording is recorded
-/// in the report, never a panic or an early stop.
+/// in the report, never a panic or an early stop. The [`CompareOptions::references`] follow
+/// the configs as further columns; a reference CSV that is missing or does not match its
+/// recording is a failed run of that column.
 pub fn compare(
     configs: &[ConfigEntry],
     recordings: &[Recording],
     opts: &CompareOptions<'_>,
 ) -> CompareReport {
     let reports = recordings.par_iter().map(|rec| compare_one(configs, rec, opts)).collect();
-    CompareReport {
-        configs: configs
-            .iter()
-            .map(|c| ConfigInfo { name: c.name.clone(), source: c.source.clone() })
-            .collect(),
-        recordings: reports,
-    }
+    let columns = configs.iter().map(|c| ConfigInfo {
+        name: c.name.clone(),
+        source: c.source.clone(),
+        reference: false,
+    });
+    let references = opts.references.iter().map(|r| ConfigInfo {
+        name: r.name.clone(),
+        source: r.source(),
+        reference: true,
+    });
+    CompareReport { configs: columns.chain(references).collect(), recordings: reports }
 }
 
 fn compare_one(
@@ -73,13 +82,21 @@ fn compare_one(
             })
         })
         .collect();
+    // the references are scored against the recording as the default `[input]` reads it
+    let reference_spec = (!opts.references.is_empty()).then(|| {
+        let s = InputSpec::default();
+        specs.iter().position(|x| *x == s).unwrap_or_else(|| {
+            specs.push(s);
+            specs.len() - 1
+        })
+    });
     let loaded: Vec<Result<Loaded, String>> =
         specs.iter().map(|s| rec.load(s).map_err(|e| e.to_string())).collect();
     let samples = loaded.iter().find_map(|l| l.as_ref().ok()).map_or(0, |l| l.records.len() as u64);
     if let Some(p) = opts.progress {
         p.loaded(&rec.name, samples);
     }
-    let runs = configs
+    let mut runs: Vec<RunOutcome> = configs
         .par_iter()
         .zip(spec_of.par_iter())
         .map(|(c, &k)| {
@@ -96,6 +113,23 @@ fn compare_one(
             }
         })
         .collect();
+    if let Some(k) = reference_spec {
+        runs.par_extend(opts.references.par_iter().map(|r| {
+            let stats = match &loaded[k] {
+                Ok(l) => r
+                    .score(&rec.name, &l.records, opts.tyrex_metric, opts.trace_points)
+                    .map_err(|e| e.to_string()),
+                Err(e) => Err(e.clone()),
+            };
+            if let Some(p) = opts.progress {
+                p.run_done(&rec.name, &r.name);
+            }
+            match stats {
+                Ok(stats) => RunOutcome { config: r.name.clone(), stats: Some(stats), error: None },
+                Err(e) => RunOutcome { config: r.name.clone(), stats: None, error: Some(e) },
+            }
+        }));
+    }
     let description = match loaded.into_iter().next() {
         Some(Ok(l)) => l.description,
         Some(Err(e)) => format!("unreadable: {e}"),

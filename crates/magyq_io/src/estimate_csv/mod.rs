@@ -16,7 +16,7 @@ mod reader;
 mod writer;
 
 pub use header::{BASE_COLUMNS, EstimateCsvHeader};
-pub use reader::{EstimateTable, read_estimate_csv};
+pub use reader::{EstimateCsvInfo, EstimateTable, read_estimate_csv, read_estimate_header};
 pub use writer::EstimateCsvWriter;
 
 #[cfg(test)]

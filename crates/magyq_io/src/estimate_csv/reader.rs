@@ -37,11 +37,21 @@ impl EstimateTable {
     }
 }
 
-/// Reads an estimate CSV (plain, or gzip if the name ends in `.gz`), validating both header lines
-/// and every row; errors name the file and line.
-pub fn read_estimate_csv(path: impl AsRef<Path>) -> Result<EstimateTable, IoError> {
-    let path = path.as_ref();
-    let mut src = LineSource::open(path)?;
+/// What the two header lines of an estimate CSV state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EstimateCsvInfo {
+    /// magyq version stated in the comment line.
+    pub version: String,
+    /// Filter name stated in the comment line.
+    pub filter: String,
+    /// Navigation frame of the quaternions.
+    pub frame: Frame,
+    /// All column names, starting with `t_s,qw,qx,qy,qz`.
+    pub columns: Vec<String>,
+}
+
+/// Reads and validates the two header lines.
+fn read_header(src: &mut LineSource, path: &Path) -> Result<EstimateCsvInfo, IoError> {
     let header_err =
         |line: u64, reason: String| IoError::Header { path: path.to_path_buf(), line, reason };
     let comment = src.next_line()?.ok_or_else(|| header_err(1, "file is empty".into()))?;
@@ -56,17 +66,27 @@ pub fn read_estimate_csv(path: impl AsRef<Path>) -> Result<EstimateTable, IoErro
             format!("header must start with t_s,qw,qx,qy,qz, got {header:?}"),
         ));
     }
+    Ok(EstimateCsvInfo { version: meta.version, filter: meta.filter, frame: meta.frame, columns })
+}
+
+/// Reads only the two header lines of an estimate CSV (version, filter, frame, columns);
+/// errors name the file and line.
+pub fn read_estimate_header(path: impl AsRef<Path>) -> Result<EstimateCsvInfo, IoError> {
+    let path = path.as_ref();
+    read_header(&mut LineSource::open(path)?, path)
+}
+
+/// Reads an estimate CSV (plain, or gzip if the name ends in `.gz`), validating both header lines
+/// and every row; errors name the file and line.
+pub fn read_estimate_csv(path: impl AsRef<Path>) -> Result<EstimateTable, IoError> {
+    let path = path.as_ref();
+    let mut src = LineSource::open(path)?;
+    let EstimateCsvInfo { version, filter, frame, columns } = read_header(&mut src, path)?;
     let mut rows = Vec::new();
     while let Some(line) = src.next_located()? {
         rows.push(parse_row(line.path, line.number, line.text, &columns)?);
     }
-    Ok(EstimateTable {
-        version: meta.version,
-        filter: meta.filter,
-        frame: meta.frame,
-        columns,
-        rows,
-    })
+    Ok(EstimateTable { version, filter, frame, columns, rows })
 }
 
 /// Parses one data row; the field count must match the header.

@@ -48,6 +48,32 @@ fn round_trip_keeps_every_bit() -> TestResult {
     assert_eq!(t.quat(0), Some(q));
     assert_eq!(t.quat(1), None);
     assert_eq!(t.column_index("bias_x"), Some(6));
+
+    let info = read_estimate_header(&path)?;
+    assert_eq!(
+        (info.version.as_str(), info.filter.as_str(), info.frame),
+        ("0.1.0", "magyq", Frame::Ned)
+    );
+    assert_eq!(info.columns, t.columns);
+    Ok(())
+}
+
+#[test]
+fn header_reader_reads_two_lines_only_and_validates_them() -> TestResult {
+    let dir = tempfile::tempdir()?;
+    let path = dir.path().join("est.csv");
+    // rows that would not parse are never read; further `; key=value` items are ignored
+    std::fs::write(
+        &path,
+        "# magyq 0.1.0; filter=vqf; frame=enu; producer=x\nt_s,qw,qx,qy,qz\nbad\n",
+    )?;
+    let info = read_estimate_header(&path)?;
+    assert_eq!((info.filter.as_str(), info.frame), ("vqf", Frame::Enu));
+    assert!(read_estimate_csv(&path).is_err());
+    std::fs::write(&path, "# magyq 0.1.0; frame=ned\nt_s,qw,qx,qy,qz\n")?;
+    assert!(matches!(read_estimate_header(&path), Err(IoError::Header { line: 1, .. })));
+    std::fs::write(&path, "# magyq 0.1.0; filter=a; frame=ned\nt,qw,qx,qy,qz\n")?;
+    assert!(matches!(read_estimate_header(&path), Err(IoError::Header { line: 2, .. })));
     Ok(())
 }
 
