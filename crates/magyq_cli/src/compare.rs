@@ -8,7 +8,8 @@ use magyq_eval::report::compare_markdown;
 
 use crate::CliError;
 use crate::configs_arg::load_configs;
-use crate::json_out::{is_stdout, write_json};
+use crate::json_out::{self, is_stdout};
+use crate::outputs::{Outputs, config_files, recording_files};
 use crate::progress::RunBar;
 
 /// Arguments of `magyq compare`.
@@ -20,7 +21,8 @@ pub struct CompareArgs {
     /// Recordings: files, or folders whose `*.csv`, `*.csv.gz`, `*.mcap` are all taken.
     #[arg(long, num_args = 1.., required = true)]
     pub input: Vec<PathBuf>,
-    /// Also write the results as JSON to this file (`-` = stdout, then no table is printed).
+    /// Also write the results as JSON to this file (`-` = stdout, then no table is printed);
+    /// refused when it is one of the inputs or configs.
     #[arg(long)]
     pub json: Option<PathBuf>,
     /// Also score with the tyrex metric (mean error angle over the scored samples).
@@ -47,6 +49,11 @@ pub(crate) fn fail_on_errors(report: &CompareReport) -> Result<(), CliError> {
 pub(crate) fn run(args: &CompareArgs) -> Result<(), CliError> {
     let configs = load_configs(&args.configs)?;
     let recordings = collect_recordings(&args.input).map_err(CliError::run)?;
+    let mut outputs = Outputs::new(args.quiet);
+    json_out::declare(&mut outputs, args.json.as_deref())?;
+    let inputs: Vec<PathBuf> =
+        recording_files(&recordings).map(PathBuf::from).chain(config_files(&configs)).collect();
+    outputs.prepare(&inputs)?;
     let bar = RunBar::new((configs.len() * recordings.len()) as u64, args.quiet);
     let opts = CompareOptions {
         tyrex_metric: args.tyrex_metric,
@@ -55,17 +62,33 @@ pub(crate) fn run(args: &CompareArgs) -> Result<(), CliError> {
     };
     let report = compare(&configs, &recordings, &opts);
     bar.finish();
+    let json = match &args.json {
+        Some(target) => {
+            #[derive(serde::Serialize)]
+            struct Json<'a> {
+                #[serde(flatten)]
+                report: &'a CompareReport,
+                means: Vec<magyq_eval::compare::ConfigMeans>,
+                /// Stale temporaries of killed runs removed beside the outputs.
+                stale_temporaries_removed: usize,
+            }
+            let value = Json {
+                report: &report,
+                means: report.means(),
+                stale_temporaries_removed: outputs.stale_removed(),
+            };
+            let text = json_out::to_text(&value)?;
+            json_out::stage_or_hold(&mut outputs, Some(target), &text)?;
+            Some(text)
+        }
+        None => None,
+    };
+    outputs.commit()?;
     if !args.quiet && !is_stdout(args.json.as_deref()) {
         print!("{}", compare_markdown(&report));
     }
-    if let Some(target) = &args.json {
-        #[derive(serde::Serialize)]
-        struct Json<'a> {
-            #[serde(flatten)]
-            report: &'a CompareReport,
-            means: Vec<magyq_eval::compare::ConfigMeans>,
-        }
-        write_json(target, &Json { report: &report, means: report.means() })?;
+    if let Some(text) = &json {
+        json_out::print_if_stdout(args.json.as_deref(), text)?;
     }
     fail_on_errors(&report)
 }

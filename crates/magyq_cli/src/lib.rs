@@ -13,6 +13,7 @@ mod configs_arg;
 pub mod demo;
 mod eval;
 mod json_out;
+mod outputs;
 pub mod print_default;
 mod progress;
 mod run;

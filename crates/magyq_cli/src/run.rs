@@ -14,6 +14,7 @@ use magyq_io::{
 };
 
 use crate::CliError;
+use crate::outputs::Outputs;
 
 /// Arguments of `magyq run`.
 #[derive(Debug, clap::Args)]
@@ -25,8 +26,9 @@ pub struct RunArgs {
     /// Fusion, or any layout through `[input.csv]`).
     #[arg(long)]
     pub input: PathBuf,
-    /// Output: `.csv` (estimate CSV) or `.mcap` (Foxglove); written atomically, so a failed run
-    /// leaves no partial file.
+    /// Output: `.csv` (estimate CSV) or `.mcap` (Foxglove); written to a temporary file and
+    /// renamed together with the plot at the end, so a failed run leaves no partial file and
+    /// keeps an existing one. Refused when it is the input or the config.
     #[arg(long)]
     pub output: PathBuf,
     /// Also draw the run as SVG: attitude vs truth, heading error, bias estimates, detector
@@ -44,6 +46,14 @@ pub(crate) fn run(args: &RunArgs) -> Result<(), CliError> {
     let config_name = args.config.display();
     spec.validate().map_err(|e| CliError::config(anyhow::anyhow!("{config_name}: {e}")))?;
     let format = OutputFormat::from_path(&args.output).map_err(CliError::config)?;
+    crate::run_plot::check(args.plot.as_deref())?;
+    // every output checked, none of them an input, before the recording is opened
+    let mut outputs = Outputs::new(args.quiet);
+    outputs.declare(Some("--output"), &args.output)?;
+    if let Some(p) = &args.plot {
+        outputs.declare(Some("--plot"), p)?;
+    }
+    outputs.prepare([&args.config, &args.input])?;
     let mut source = open_input_with(&args.input, &spec).map_err(CliError::run)?;
     let names = filter.diagnostic_names().to_vec();
     let config_toml = cfg.to_toml().ok();
@@ -56,7 +66,7 @@ pub(crate) fn run(args: &RunArgs) -> Result<(), CliError> {
         config_toml: config_toml.as_deref(),
         input: &input_name,
     };
-    let mut plot = crate::run_plot::start(args.plot.as_deref(), &names, cfg.frame)?;
+    let mut plot = crate::run_plot::start(args.plot.as_deref(), &names, cfg.frame);
     let mut sink = create_output(&args.output, &header).map_err(CliError::run)?;
     let result = run_filter(filter.as_mut(), source.by_ref(), |record, est, diag| {
         if let Some(p) = plot.as_mut() {
@@ -66,12 +76,21 @@ pub(crate) fn run(args: &RunArgs) -> Result<(), CliError> {
     });
     let report = result.map_err(|e| run_error(e, &input_name, &source.stats(), &spec))?;
     let stats = source.stats();
-    sink.finish(&summary_pairs(&report, &stats, &source.describe())).map_err(CliError::run)?;
+    let staged = sink.finish(&summary_pairs(&report, &stats, &source.describe()));
+    outputs.add(staged.map_err(CliError::run)?)?;
+    if let (Some(path), Some(recorder)) = (args.plot.as_deref(), plot) {
+        let title = format!("{} on {}", cfg.name, input_name);
+        outputs.add(crate::run_plot::finish(path, recorder, &title)?)?;
+    }
+    // the estimates and the plot appear together, or neither does
+    outputs.commit()?;
     if !args.quiet {
         print_summary(args, &cfg.name, format, &report, source.as_ref(), &spec);
+        if let Some(path) = &args.plot {
+            println!("plot: {}", path.display());
+        }
     }
-    let title = format!("{} on {}", cfg.name, input_name);
-    crate::run_plot::finish(args.plot.as_deref(), plot, &title, args.quiet)
+    Ok(())
 }
 
 /// The error of a failed run; a filter error gets a note on sensors the input never delivered.

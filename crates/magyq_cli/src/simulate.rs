@@ -1,12 +1,13 @@
 //! `magyq simulate`: one scenario file → one magyq-sim CSV with readings and truth.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use magyq_io::{SimCsvHeader, SimCsvRow, SimCsvWriter};
 use magyq_sim::Scenario;
 use magyq_sim::scenario::North;
 
 use crate::CliError;
+use crate::outputs::Outputs;
 
 /// Arguments of `magyq simulate`.
 #[derive(Debug, clap::Args)]
@@ -14,7 +15,8 @@ pub struct SimulateArgs {
     /// Scenario file (TOML, see configs/scenarios/).
     #[arg(long)]
     pub scenario: PathBuf,
-    /// Output CSV (`.csv`, or `.csv.gz` compressed); written atomically.
+    /// Output CSV (`.csv`, or `.csv.gz` compressed); written to a temporary file renamed at
+    /// the end; refused when it is the scenario or its sensor profile.
     #[arg(long)]
     pub output: PathBuf,
     /// Replace the scenario's seed.
@@ -31,6 +33,11 @@ pub(crate) fn run(args: &SimulateArgs) -> Result<(), CliError> {
         spec.seed = seed;
     }
     let base = args.scenario.parent().map_or_else(|| PathBuf::from("."), PathBuf::from);
+    check_output_name(&args.output)?;
+    let mut outputs = Outputs::new(args.quiet);
+    outputs.declare(Some("--output"), &args.output)?;
+    let profile = spec.sensors.profile.as_ref().map(|p| base.join(p));
+    outputs.prepare(std::iter::once(args.scenario.clone()).chain(profile))?;
     let scenario = Scenario::build(spec, &base, &args.scenario.display().to_string())
         .map_err(CliError::config)?;
     let s = &scenario.spec;
@@ -60,7 +67,8 @@ pub(crate) fn run(args: &SimulateArgs) -> Result<(), CliError> {
         writer.write_row(&row).map_err(CliError::run)?;
     }
     let rows = writer.rows_written();
-    writer.finish().map_err(CliError::run)?;
+    outputs.add(writer.finish_staged().map_err(CliError::run)?)?;
+    outputs.commit()?;
     if !args.quiet {
         println!(
             "{} -> {} ({rows} samples at {} Hz, {:.1} s, {:.0} m walked, {steps} steps, sensors {}, seed {})",
@@ -74,4 +82,16 @@ pub(crate) fn run(args: &SimulateArgs) -> Result<(), CliError> {
         );
     }
     Ok(())
+}
+
+/// The output must be named `*.csv` or `*.csv.gz` (any case).
+fn check_output_name(path: &Path) -> Result<(), CliError> {
+    let name = path.file_name().map(|n| n.to_string_lossy().to_ascii_lowercase());
+    if name.is_some_and(|n| n.ends_with(".csv") || n.ends_with(".csv.gz")) {
+        return Ok(());
+    }
+    Err(CliError::config(anyhow::anyhow!(
+        "--output {}: the simulation is a CSV, name it *.csv or *.csv.gz (compressed)",
+        path.display()
+    )))
 }

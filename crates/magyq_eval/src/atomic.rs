@@ -1,29 +1,18 @@
-//! [`write_atomic`]: reports and plots are written to a temporary file, then renamed.
+//! [`write_atomic`]: one report or plot written to a temporary file, then renamed.
 
-use std::io::Write;
 use std::path::Path;
 
+use magyq_io::IoError;
+use magyq_io::publish::stage_bytes;
+
 /// Writes `bytes` to `path` through a temporary file in the same folder (mode 0644 on Unix),
-/// so a failed write never leaves a half-written file where a good one was.
+/// so a failed write never leaves a half-written file where a good one was. To publish several
+/// outputs together, stage them ([`magyq_io::publish`]) instead.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let prefix = format!(".{name}.");
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(&prefix).suffix(".tmp");
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        builder.permissions(std::fs::Permissions::from_mode(0o644));
-    }
-    let mut tmp = builder.tempfile_in(dir)?;
-    tmp.write_all(bytes)?;
-    tmp.as_file().sync_all()?;
-    tmp.persist(path).map_err(|e| e.error)?;
-    Ok(())
+    stage_bytes(path, bytes).and_then(magyq_io::publish::Staged::publish).map_err(|e| match e {
+        IoError::Write { source, .. } | IoError::Publish { source, .. } => source,
+        other => std::io::Error::other(other.to_string()),
+    })
 }
 
 #[cfg(test)]

@@ -100,6 +100,38 @@ pub enum IoError {
         /// Underlying cause.
         source: std::io::Error,
     },
+    /// An output path that cannot be written (found before the run: no such folder, a folder
+    /// in its place, the same file as another output).
+    #[error("{}: {reason}", path.display())]
+    OutputPath {
+        /// The output as given.
+        path: PathBuf,
+        /// What is wrong (names the folder where it helps).
+        reason: String,
+    },
+    /// An output is one of the inputs (the same file, also through a link): refused before
+    /// anything is read or written.
+    #[error(
+        "output {} is the input {} (the same file): refusing to overwrite an input, choose another output",
+        output.display(),
+        input.display()
+    )]
+    OutputIsInput {
+        /// The output as given.
+        output: PathBuf,
+        /// The input as given.
+        input: PathBuf,
+    },
+    /// Renaming a finished output onto its target failed (after every output was written).
+    #[error("{}: cannot put the finished output in place: {source}{}", path.display(), published_note(published))]
+    Publish {
+        /// The target.
+        path: PathBuf,
+        /// Underlying cause.
+        source: std::io::Error,
+        /// Outputs of the same run already in place when it failed.
+        published: Vec<PathBuf>,
+    },
     /// The caller handed the writer something the output contract cannot hold.
     #[error("{}: invalid output: {reason}", path.display())]
     InvalidOutput {
@@ -165,4 +197,13 @@ pub enum IoError {
     /// The `[input]` table is invalid.
     #[error("{0}")]
     InputSpec(magyq_spec::SpecError),
+}
+
+/// "; already in place: a, b" for [`IoError::Publish`].
+fn published_note(published: &[PathBuf]) -> String {
+    if published.is_empty() {
+        return String::new();
+    }
+    let names: Vec<String> = published.iter().map(|p| p.display().to_string()).collect();
+    format!(" (already in place: {})", names.join(", "))
 }

@@ -5,13 +5,15 @@
 //!   [`InputSpec`] mapping ([`MappedCsvReader`]), and the built-in CSV layouts: BROAD
 //!   ([`broad`]), the tyrex merged CSV and the x-io Fusion sample ([`layouts`]).
 //! - [`output`]: [`create_output`] writes the estimate CSV contract ([`estimate_csv`]) or an
-//!   MCAP file Foxglove can display ([`mcap_out`]), both atomically (temporary file + rename).
+//!   MCAP file Foxglove can display ([`mcap_out`]), both to a temporary file beside the target.
+//! - [`publish`]: finished outputs as [`publish::Staged`] temporaries, published one by one or
+//!   all together ([`publish::OutputSet`], which also refuses an output that is an input and
+//!   removes the stale temporaries of killed runs).
 //!
 //! Every reader streams: memory does not grow with the input length. Unit and frame conversions
 //! happen in the readers and nowhere else: every [`Record`] carries SI units (µT for the field),
 //! nanosecond time stamps and a truth quaternion in a stated [`magyq_geometry::Frame`].
 
-mod atomic;
 pub mod broad;
 pub mod csv_map;
 pub mod error;
@@ -24,6 +26,7 @@ pub mod mcap_in;
 pub mod mcap_out;
 pub mod output;
 mod preamble;
+pub mod publish;
 pub mod record;
 pub mod sim_csv;
 pub mod stats;

@@ -7,6 +7,7 @@ use magyq_geometry::{Frame, Quat};
 use crate::error::IoError;
 use crate::estimate_csv::{EstimateCsvHeader, EstimateCsvWriter};
 use crate::mcap_out::{EstimateMcapWriter, McapOutputHeader};
+use crate::publish::Staged;
 use crate::record::Record;
 
 /// What every output states about the run.
@@ -50,7 +51,10 @@ impl OutputFormat {
     }
 }
 
-/// A writer of per-sample estimates; the output appears at `finish` (atomically).
+/// A writer of per-sample estimates, through a temporary file beside the target; `finish`
+/// completes it as a [`Staged`] output, which appears under the target's name when published
+/// (alone with [`Staged::publish`], or with the other outputs of a run through a
+/// [`crate::publish::OutputSet`]).
 pub trait EstimateSink: Send {
     /// Writes one sample's estimate and diagnostics.
     fn write(
@@ -60,7 +64,7 @@ pub trait EstimateSink: Send {
         diagnostics: &[f64],
     ) -> Result<(), IoError>;
     /// Completes the output, recording `summary` where the format can hold it.
-    fn finish(self: Box<Self>, summary: &[(String, String)]) -> Result<(), IoError>;
+    fn finish(self: Box<Self>, summary: &[(String, String)]) -> Result<Staged, IoError>;
 }
 
 impl EstimateSink for EstimateCsvWriter {
@@ -73,8 +77,8 @@ impl EstimateSink for EstimateCsvWriter {
         self.write_row(record.sample.t_s(), q, diagnostics)
     }
 
-    fn finish(self: Box<Self>, _summary: &[(String, String)]) -> Result<(), IoError> {
-        EstimateCsvWriter::finish(*self)
+    fn finish(self: Box<Self>, _summary: &[(String, String)]) -> Result<Staged, IoError> {
+        EstimateCsvWriter::finish_staged(*self)
     }
 }
 
@@ -88,8 +92,8 @@ impl EstimateSink for EstimateMcapWriter {
         EstimateMcapWriter::write(self, record, q, diagnostics)
     }
 
-    fn finish(self: Box<Self>, summary: &[(String, String)]) -> Result<(), IoError> {
-        EstimateMcapWriter::finish(*self, summary)
+    fn finish(self: Box<Self>, summary: &[(String, String)]) -> Result<Staged, IoError> {
+        EstimateMcapWriter::finish_staged(*self, summary)
     }
 }
 

@@ -16,7 +16,8 @@ use magyq_eval::report::compare_markdown;
 
 use crate::CliError;
 use crate::compare::fail_on_errors;
-use crate::json_out::{is_stdout, write_json};
+use crate::json_out::{self, is_stdout};
+use crate::outputs::{Outputs, recording_files};
 use crate::progress::RunBar;
 use crate::shipped::shipped_configs;
 
@@ -80,14 +81,12 @@ pub fn run_with(args: &DemoArgs, extra: Vec<Recording>) -> Result<(), CliError> 
     let folder = data::data_folder(args.data.as_deref())?;
     let mut recordings = data::bundled_recordings(&folder)?;
     recordings.extend(extra);
-    let out = &args.out;
-    std::fs::create_dir_all(out)
-        .map_err(|e| CliError::run(anyhow::anyhow!("{}: cannot create: {e}", out.display())))?;
     if !(args.estimate_rate_hz >= 0.0 && args.estimate_rate_hz.is_finite()) {
         return Err(CliError::config(anyhow::anyhow!(
             "--estimate-rate-hz must be ≥ 0 (0 = every sample)"
         )));
     }
+    let out = &args.out;
     let truth_frame = configs.first().map(|c| c.config.frame).unwrap_or_default();
     let factory = sinks::EstimateFiles::new(
         out.join("estimates"),
@@ -95,6 +94,22 @@ pub fn run_with(args: &DemoArgs, extra: Vec<Recording>) -> Result<(), CliError> 
         args.estimate_rate_hz,
         truth_frame,
     );
+    // every file the demo may write, checked against the recordings before any is read
+    let mut outputs = Outputs::new(args.quiet);
+    Outputs::create_dir(out)?;
+    let md = out.join("comparison.md");
+    let json = out.join("comparison.json");
+    outputs.declare(None, &md)?;
+    outputs.declare(None, &json)?;
+    for rec in &recordings {
+        outputs.declare(None, &plots::heading_plot_path(out, &rec.name))?;
+    }
+    if let Some(f) = &factory {
+        f.declare(&mut outputs, &recordings, &configs)?;
+    }
+    json_out::declare(&mut outputs, args.json.as_deref())?;
+    outputs.prepare(recording_files(&recordings))?;
+
     let bar = RunBar::new((configs.len() * recordings.len()) as u64, args.quiet);
     let opts = CompareOptions {
         trace_points: Some(1500),
@@ -106,22 +121,31 @@ pub fn run_with(args: &DemoArgs, extra: Vec<Recording>) -> Result<(), CliError> 
     bar.finish();
     let estimates = factory.as_ref().map(|f| f.describe(out));
     if let Some(f) = factory {
-        f.finish()?;
+        for staged in f.finish()? {
+            outputs.add(staged)?;
+        }
     }
     let table = compare_markdown(&report);
-    let md = out.join("comparison.md");
     let text = format!(
         "# magyq demo\n\nEvery shipped config on {}.\n\n{table}",
         what_ran(&recordings, &folder)
     );
-    magyq_eval::write_atomic(&md, text.as_bytes())
-        .map_err(|e| CliError::run(anyhow::anyhow!("{}: cannot write: {e}", md.display())))?;
-    let json = out.join("comparison.json");
-    write_json(&json, &report)?;
-    if let Some(t) = &args.json {
-        write_json(t, &report)?;
+    outputs.add_bytes(&md, text.as_bytes())?;
+    #[derive(serde::Serialize)]
+    struct Json<'a> {
+        #[serde(flatten)]
+        report: &'a magyq_eval::compare::CompareReport,
+        /// Stale temporaries of killed runs removed beside the outputs.
+        stale_temporaries_removed: usize,
     }
-    let svgs = plots::heading_plots(out, &report)?;
+    let value = Json { report: &report, stale_temporaries_removed: outputs.stale_removed() };
+    let json_text = json_out::to_text(&value)?;
+    outputs.add_bytes(&json, json_text.as_bytes())?;
+    json_out::stage_or_hold(&mut outputs, args.json.as_deref(), &json_text)?;
+    let svgs = plots::heading_plots(out, &report, &mut outputs)?;
+    // the table, the plots and the estimates appear together, or none of them does
+    outputs.commit()?;
+    json_out::print_if_stdout(args.json.as_deref(), &json_text)?;
     if !args.quiet && !is_stdout(args.json.as_deref()) {
         println!("magyq demo: {} configs on {}\n", configs.len(), what_ran(&recordings, &folder));
         print!("{table}");

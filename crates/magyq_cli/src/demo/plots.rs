@@ -6,9 +6,20 @@ use magyq_eval::compare::CompareReport;
 use magyq_eval::plot::{Line, error_over_time};
 
 use crate::CliError;
+use crate::outputs::Outputs;
 
-/// Writes `heading_error_<recording>.svg` for every recording with a reference.
-pub(crate) fn heading_plots(out: &Path, report: &CompareReport) -> Result<Vec<PathBuf>, CliError> {
+/// The heading-error plot of `recording` in `out`.
+pub(crate) fn heading_plot_path(out: &Path, recording: &str) -> PathBuf {
+    out.join(format!("heading_error_{recording}.svg"))
+}
+
+/// Stages `heading_error_<recording>.svg` for every recording with a reference (declared in
+/// `outputs`); returns their paths.
+pub(crate) fn heading_plots(
+    out: &Path,
+    report: &CompareReport,
+    outputs: &mut Outputs,
+) -> Result<Vec<PathBuf>, CliError> {
     let mut written = Vec::new();
     for rec in &report.recordings {
         let lines: Vec<Line> = report
@@ -30,11 +41,12 @@ pub(crate) fn heading_plots(out: &Path, report: &CompareReport) -> Result<Vec<Pa
         if lines.is_empty() {
             continue;
         }
-        let path = out.join(format!("heading_error_{}.svg", rec.name));
+        let path = heading_plot_path(out, &rec.name);
         let title = format!("Heading error — {}", rec.name);
         let y = "heading error ψ_est − ψ_ref (°, + = east of reference)";
-        error_over_time(&path, &title, y, &lines)
+        let staged = error_over_time(&path, &title, y, &lines)
             .map_err(|e| CliError::run(anyhow::anyhow!("cannot write plot {e}")))?;
+        outputs.add(staged)?;
         written.push(path);
     }
     Ok(written)

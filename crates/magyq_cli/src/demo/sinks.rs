@@ -1,6 +1,8 @@
 //! The demo's estimate files: one MCAP per recording with every filter
 //! (`estimates/<recording>.mcap`), or one estimate CSV per run
-//! (`estimates/<recording>/<config>.csv`).
+//! (`estimates/<recording>/<config>.csv`). They are declared before the runs and handed over
+//! staged at the end, to be published with the demo's other files; a failed write of any of
+//! them fails the demo before anything is published.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -11,9 +13,11 @@ use magyq_eval::compare::{ConfigEntry, RunSink, SinkFactory};
 use magyq_filters::{Estimate, Filter};
 use magyq_geometry::Frame;
 use magyq_io::mcap_out::{FilterId, McapFilterHeader, McapRecordingHeader, RecordingMcapWriter};
+use magyq_io::publish::Staged;
 use magyq_io::{EstimateSink, IoError, OutputHeader, Record, create_output};
 
 use crate::CliError;
+use crate::outputs::Outputs;
 
 /// Format of the estimate files.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -37,6 +41,32 @@ pub(crate) struct EstimateFiles {
     truth_frame: Frame,
     /// The open MCAP file of each recording.
     mcaps: Mutex<BTreeMap<String, SharedMcap>>,
+    /// The finished CSV files and the first write error, shared with the runs' sinks.
+    finished: Arc<Mutex<Finished>>,
+}
+
+/// What the runs' sinks hand back.
+#[derive(Default)]
+struct Finished {
+    staged: Vec<Staged>,
+    /// The first failed write of an estimate file.
+    error: Option<String>,
+}
+
+impl Finished {
+    fn note(shared: &Mutex<Finished>, e: &IoError) {
+        if let Ok(mut f) = shared.lock() {
+            f.error.get_or_insert_with(|| e.to_string());
+        }
+    }
+}
+
+/// Records a write error of a sink in `shared` and passes it on.
+fn noted<T>(shared: &Mutex<Finished>, r: Result<T, IoError>) -> Result<T, IoError> {
+    if let Err(e) = &r {
+        Finished::note(shared, e);
+    }
+    r
 }
 
 /// Keeps the samples at least `min_dt_ns` after the last kept one.
@@ -75,7 +105,14 @@ impl EstimateFiles {
             return None;
         }
         let min_dt_ns = if rate_hz > 0.0 { (1e9 / rate_hz).round() as i64 } else { 0 };
-        Some(Self { dir, format, min_dt_ns, truth_frame, mcaps: Mutex::new(BTreeMap::new()) })
+        Some(Self {
+            dir,
+            format,
+            min_dt_ns,
+            truth_frame,
+            mcaps: Mutex::new(BTreeMap::new()),
+            finished: Arc::default(),
+        })
     }
 
     /// One line for the demo's summary.
@@ -99,6 +136,31 @@ impl EstimateFiles {
         self.dir.join(format!("{recording}.mcap"))
     }
 
+    fn csv_path(&self, recording: &str, config: &str) -> PathBuf {
+        self.dir.join(recording).join(format!("{config}.csv"))
+    }
+
+    /// Creates the folders and declares every estimate file the runs may write.
+    pub(crate) fn declare(
+        &self,
+        outputs: &mut Outputs,
+        recordings: &[Recording],
+        configs: &[ConfigEntry],
+    ) -> Result<(), CliError> {
+        Outputs::create_dir(&self.dir)?;
+        for r in recordings {
+            if self.format == EstimateFormat::Mcap {
+                outputs.declare(None, &self.mcap_path(&r.name))?;
+                continue;
+            }
+            Outputs::create_dir(&self.dir.join(&r.name))?;
+            for c in configs {
+                outputs.declare(None, &self.csv_path(&r.name, &c.name))?;
+            }
+        }
+        Ok(())
+    }
+
     /// The MCAP file of `recording`, created at its first run.
     fn mcap_for(&self, recording: &str, description: &str) -> Result<SharedMcap, IoError> {
         let path = self.mcap_path(recording);
@@ -106,8 +168,6 @@ impl EstimateFiles {
         if let Some(f) = files.get(recording) {
             return Ok(Arc::clone(f));
         }
-        std::fs::create_dir_all(&self.dir)
-            .map_err(|source| IoError::Write { path: self.dir.clone(), source })?;
         let header = McapRecordingHeader {
             version: env!("CARGO_PKG_VERSION"),
             input: description,
@@ -118,13 +178,19 @@ impl EstimateFiles {
         Ok(file)
     }
 
-    /// Completes the MCAP files (after every run ended); returns them.
-    pub(crate) fn finish(self) -> Result<Vec<PathBuf>, CliError> {
-        let files = self
-            .mcaps
+    /// Completes the MCAP files (after every run ended) and returns every estimate file,
+    /// staged; fails when any estimate file could not be written.
+    pub(crate) fn finish(self) -> Result<Vec<Staged>, CliError> {
+        let failed = |e: String| CliError::run(anyhow::anyhow!("estimate files: {e}"));
+        let shared = Arc::try_unwrap(self.finished)
+            .map_err(|_| failed("still in use after the runs".into()))?
             .into_inner()
-            .map_err(|_| CliError::run(anyhow::anyhow!("estimate files: a run panicked")))?;
-        let mut written = Vec::new();
+            .map_err(|_| failed("a run panicked".into()))?;
+        if let Some(e) = shared.error {
+            return Err(failed(e));
+        }
+        let files = self.mcaps.into_inner().map_err(|_| failed("a run panicked".into()))?;
+        let mut staged = shared.staged;
         for (recording, file) in files {
             let path = self.dir.join(format!("{recording}.mcap"));
             let fail = |what: &str| CliError::run(anyhow::anyhow!("{}: {what}", path.display()));
@@ -132,10 +198,9 @@ impl EstimateFiles {
                 .map_err(|_| fail("still in use after the runs"))?
                 .into_inner()
                 .map_err(|_| fail("a run panicked while writing"))?;
-            writer.finish().map_err(CliError::run)?;
-            written.push(path);
+            staged.push(writer.finish_staged().map_err(CliError::run)?);
         }
-        Ok(written)
+        Ok(staged)
     }
 }
 
@@ -145,6 +210,7 @@ struct McapSink {
     path: PathBuf,
     id: FilterId,
     decimator: Decimator,
+    shared: Arc<Mutex<Finished>>,
 }
 
 impl McapSink {
@@ -164,11 +230,13 @@ impl RunSink for McapSink {
             return Ok(());
         }
         let q = estimate.q_nav_from_body.as_ref();
-        self.lock()?.write(self.id, record, q, diagnostics)
+        let r = self.lock().and_then(|mut f| f.write(self.id, record, q, diagnostics));
+        noted(&self.shared, r)
     }
 
     fn finish(self: Box<Self>) -> Result<(), IoError> {
-        self.lock()?.finish_filter(self.id, &[])
+        let r = self.lock().and_then(|mut f| f.finish_filter(self.id, &[]));
+        noted(&self.shared, r)
     }
 }
 
@@ -176,6 +244,7 @@ impl RunSink for McapSink {
 struct CsvSink {
     inner: Box<dyn EstimateSink>,
     decimator: Decimator,
+    shared: Arc<Mutex<Finished>>,
 }
 
 impl RunSink for CsvSink {
@@ -188,11 +257,15 @@ impl RunSink for CsvSink {
         if !self.decimator.keep(record.sample.t_ns) {
             return Ok(());
         }
-        self.inner.write(record, estimate.q_nav_from_body.as_ref(), diagnostics)
+        let r = self.inner.write(record, estimate.q_nav_from_body.as_ref(), diagnostics);
+        noted(&self.shared, r)
     }
 
     fn finish(self: Box<Self>) -> Result<(), IoError> {
-        self.inner.finish(&[])
+        let staged = noted(&self.shared, self.inner.finish(&[]))?;
+        let mut f = self.shared.lock().map_err(|_| poisoned(staged.target()))?;
+        f.staged.push(staged);
+        Ok(())
     }
 }
 
@@ -204,7 +277,20 @@ impl SinkFactory for EstimateFiles {
         config: &ConfigEntry,
         filter: &dyn Filter,
     ) -> Result<Box<dyn RunSink>, IoError> {
+        noted(&self.finished, self.make_sink(recording, description, config, filter))
+    }
+}
+
+impl EstimateFiles {
+    fn make_sink(
+        &self,
+        recording: &Recording,
+        description: &str,
+        config: &ConfigEntry,
+        filter: &dyn Filter,
+    ) -> Result<Box<dyn RunSink>, IoError> {
         let decimator = Decimator { min_dt_ns: self.min_dt_ns, last_ns: None };
+        let shared = Arc::clone(&self.finished);
         if self.format == EstimateFormat::Mcap {
             let file = self.mcap_for(&recording.name, description)?;
             let path = self.mcap_path(&recording.name);
@@ -215,12 +301,9 @@ impl SinkFactory for EstimateFiles {
                 config_toml: Some(&config.toml),
             };
             let id = file.lock().map_err(|_| poisoned(&path))?.add_filter(&header)?;
-            return Ok(Box::new(McapSink { file, path, id, decimator }));
+            return Ok(Box::new(McapSink { file, path, id, decimator, shared }));
         }
-        let dir = self.dir.join(&recording.name);
-        std::fs::create_dir_all(&dir)
-            .map_err(|source| IoError::Write { path: dir.clone(), source })?;
-        let path = dir.join(format!("{}.csv", config.name));
+        let path = self.csv_path(&recording.name, &config.name);
         let header = OutputHeader {
             version: env!("CARGO_PKG_VERSION"),
             filter: &config.name,
@@ -230,6 +313,6 @@ impl SinkFactory for EstimateFiles {
             input: description,
         };
         let inner = create_output(&path, &header)?;
-        Ok(Box::new(CsvSink { inner, decimator }))
+        Ok(Box::new(CsvSink { inner, decimator, shared }))
     }
 }

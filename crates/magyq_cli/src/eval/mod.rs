@@ -11,6 +11,7 @@ use magyq_eval::compare::{CompareOptions, compare};
 use crate::CliError;
 use crate::compare::fail_on_errors;
 use crate::configs_arg::load_configs;
+use crate::outputs::{Outputs, config_files, recording_files};
 use crate::progress::RunBar;
 use crate::shipped::{TYREX_PRESETS, tyrex_configs};
 
@@ -31,7 +32,8 @@ pub struct EvalArgs {
     /// presets of configs/tyrex/ in place of the filters that wait for a static start.
     #[arg(long, num_args = 1..)]
     pub configs: Vec<PathBuf>,
-    /// Output folder for report.md, report.json and the SVG charts.
+    /// Output folder for report.md, report.json and the SVG charts (all published together
+    /// after the runs).
     #[arg(long, default_value = "magyq-eval")]
     pub out: PathBuf,
     /// Also write the JSON report here (`-` = stdout, then no table is printed).
@@ -56,6 +58,15 @@ pub(crate) fn run(args: &EvalArgs) -> Result<(), CliError> {
         load_configs(&args.configs)?
     };
     let mut prepared = dataset::prepare(args)?;
+    let mut files = Outputs::new(args.quiet);
+    outputs::declare(args, &prepared, &mut files)?;
+    let metadata = ["trials.json", "calibration_gyro_bias.json"].map(|f| args.path.join(f));
+    let inputs: Vec<PathBuf> = recording_files(&prepared.recordings)
+        .map(PathBuf::from)
+        .chain(config_files(&configs))
+        .chain(metadata)
+        .collect();
+    files.prepare(&inputs)?;
     if tyrex_defaults {
         let presets: Vec<&str> = TYREX_PRESETS.iter().map(|(p, _)| *p).collect();
         prepared.notes.push(format!(
@@ -76,6 +87,6 @@ pub(crate) fn run(args: &EvalArgs) -> Result<(), CliError> {
     };
     let report = compare(&configs, &prepared.recordings, &opts);
     bar.finish();
-    outputs::write(args, &prepared, &report)?;
+    outputs::write(args, &prepared, &report, files)?;
     fail_on_errors(&report)
 }

@@ -1,4 +1,5 @@
-//! The files of `magyq eval`: report.md, report.json, groups.svg and groups/<group>.svg.
+//! The files of `magyq eval`: report.md, report.json, groups.svg and groups/<group>.svg, declared
+//! before the runs and published together after them.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -11,19 +12,20 @@ use magyq_eval::report::{Metric, compare_markdown, groups_markdown, means_markdo
 use super::EvalArgs;
 use super::dataset::Prepared;
 use crate::CliError;
-use crate::json_out::{is_stdout, write_json};
+use crate::json_out::{self, is_stdout};
+use crate::outputs::Outputs;
 
 /// The groups, or one `all_trials` group when the dataset has no metadata.
 fn groups_or_all(prepared: &Prepared, report: &CompareReport) -> Vec<Group> {
     if !prepared.groups.groups.is_empty() {
         return prepared.groups.groups.clone();
     }
-    vec![Group {
-        name: "all_trials".into(),
-        level: 0,
-        category: String::new(),
-        members: report.recordings.iter().map(|r| r.name.clone()).collect(),
-    }]
+    vec![all_trials(report.recordings.iter().map(|r| r.name.clone()).collect())]
+}
+
+/// The one group of a dataset without metadata.
+fn all_trials(members: Vec<String>) -> Group {
+    Group { name: "all_trials".into(), level: 0, category: String::new(), members }
 }
 
 /// A file-name-safe version of a group name.
@@ -55,19 +57,53 @@ fn plot_err(e: magyq_eval::plot::PlotError) -> CliError {
     CliError::run(anyhow::anyhow!("cannot write plot {e}"))
 }
 
-/// Draws the overview and one chart per group; returns the files written.
+/// The chart files: `groups.svg` and `groups/<slug>.svg` per group (a slug shared by two groups
+/// once: the first group's chart).
+fn chart_paths(out: &Path, groups: &[Group]) -> Vec<PathBuf> {
+    let mut paths = vec![out.join("groups.svg")];
+    for g in groups {
+        let p = out.join("groups").join(format!("{}.svg", slug(&g.name)));
+        if !paths.contains(&p) {
+            paths.push(p);
+        }
+    }
+    paths
+}
+
+/// Creates the output folders and declares every file `write` produces (before the runs).
+pub(crate) fn declare(
+    args: &EvalArgs,
+    prepared: &Prepared,
+    outputs: &mut Outputs,
+) -> Result<(), CliError> {
+    let out = &args.out;
+    Outputs::create_dir(&out.join("groups"))?;
+    outputs.declare(None, &out.join("report.md"))?;
+    outputs.declare(None, &out.join("report.json"))?;
+    // the groups as `write` will have them: the dataset's, or one group of every trial
+    let groups = if prepared.groups.groups.is_empty() {
+        vec![all_trials(Vec::new())]
+    } else {
+        prepared.groups.groups.clone()
+    };
+    for p in chart_paths(out, &groups) {
+        outputs.declare(None, &p)?;
+    }
+    json_out::declare(outputs, args.json.as_deref())
+}
+
+/// Draws the overview and one chart per group, staged in `outputs`; returns their files.
 fn charts(
     out: &Path,
     title: &str,
     metric: Metric,
     report: &CompareReport,
     groups: &[Group],
+    outputs: &mut Outputs,
 ) -> Result<Vec<PathBuf>, CliError> {
     let series: Vec<String> = report.configs.iter().map(|c| c.name.clone()).collect();
     let (labels, unit) = metric_labels(metric);
-    let dir = out.join("groups");
-    std::fs::create_dir_all(&dir)
-        .map_err(|e| CliError::run(anyhow::anyhow!("{}: cannot create: {e}", dir.display())))?;
+    let paths = chart_paths(out, groups);
     let mut written = Vec::new();
     let mut overview = Vec::new();
     for g in groups {
@@ -81,10 +117,12 @@ fn charts(
                 values: values.iter().map(|v| v[k]).collect(),
             })
             .collect();
-        let path = dir.join(format!("{}.svg", slug(&g.name)));
-        let t = format!("{title} — group {} ({} trials)", g.name, g.members.len());
-        grouped_bars(&path, &t, unit, &series, &bars).map_err(plot_err)?;
-        written.push(path);
+        let path = out.join("groups").join(format!("{}.svg", slug(&g.name)));
+        if paths.contains(&path) && !written.contains(&path) {
+            let t = format!("{title} — group {} ({} trials)", g.name, g.members.len());
+            outputs.add(grouped_bars(&path, &t, unit, &series, &bars).map_err(plot_err)?)?;
+            written.push(path);
+        }
         overview.push(BarGroup {
             label: format!("{}{} ({})", "  ".repeat(g.level as usize), g.name, g.members.len()),
             values: values.iter().map(|v| v[0]).collect(),
@@ -92,20 +130,20 @@ fn charts(
     }
     let path = out.join("groups.svg");
     let what = if metric == Metric::Broad { "total RMSE (°)" } else { "mean error angle (°)" };
-    horizontal_bars(&path, &format!("{title} — {what} per group"), what, &series, &overview)
-        .map_err(plot_err)?;
+    let t = format!("{title} — {what} per group");
+    outputs.add(horizontal_bars(&path, &t, what, &series, &overview).map_err(plot_err)?)?;
     written.insert(0, path);
     Ok(written)
 }
 
+/// Stages every file, publishes them together, then prints the tables.
 pub(crate) fn write(
     args: &EvalArgs,
     prepared: &Prepared,
     report: &CompareReport,
+    mut outputs: Outputs,
 ) -> Result<(), CliError> {
     let out = &args.out;
-    std::fs::create_dir_all(out)
-        .map_err(|e| CliError::run(anyhow::anyhow!("{}: cannot create: {e}", out.display())))?;
     let metric = args.dataset.metric();
     let title = args.dataset.title();
     let groups = groups_or_all(prepared, report);
@@ -135,9 +173,8 @@ pub(crate) fn write(
         let _ = writeln!(md, "- [{}](groups/{}.svg)", g.name, slug(&g.name));
     }
     let md_path = out.join("report.md");
-    magyq_eval::write_atomic(&md_path, md.as_bytes())
-        .map_err(|e| CliError::run(anyhow::anyhow!("{}: cannot write: {e}", md_path.display())))?;
-    let svgs = charts(out, title, metric, report, &groups)?;
+    outputs.add_bytes(&md_path, md.as_bytes())?;
+    let svgs = charts(out, title, metric, report, &groups, &mut outputs)?;
 
     #[derive(serde::Serialize)]
     struct GroupJson<'a> {
@@ -154,6 +191,8 @@ pub(crate) fn write(
         means: Vec<ConfigMeans>,
         #[serde(flatten)]
         report: &'a CompareReport,
+        /// Stale temporaries of killed runs removed beside the outputs.
+        stale_temporaries_removed: usize,
     }
     let json = Json {
         dataset: title,
@@ -168,12 +207,15 @@ pub(crate) fn write(
             .collect(),
         means: report.means(),
         report,
+        stale_temporaries_removed: outputs.stale_removed(),
     };
     let json_path = out.join("report.json");
-    write_json(&json_path, &json)?;
-    if let Some(t) = &args.json {
-        write_json(t, &json)?;
-    }
+    let text = json_out::to_text(&json)?;
+    outputs.add_bytes(&json_path, text.as_bytes())?;
+    json_out::stage_or_hold(&mut outputs, args.json.as_deref(), &text)?;
+    // every file appears together, or none does
+    outputs.commit()?;
+    json_out::print_if_stdout(args.json.as_deref(), &text)?;
     if !args.quiet && !is_stdout(args.json.as_deref()) {
         println!(
             "{title}: {} trials × {} configs ({cell})\n",

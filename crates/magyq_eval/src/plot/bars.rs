@@ -7,6 +7,8 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::legend::{Swatch, legend_margin, plot_box, side_legend};
 use super::palette::color;
+use magyq_io::publish::Staged;
+
 use super::svg::{DrawResult, PlotError, msg, render_svg};
 
 /// One category of bars: a label and one value per series (`NaN` = no bar).
@@ -47,7 +49,7 @@ pub fn grouped_bars(
     value_desc: &str,
     series: &[String],
     groups: &[BarGroup],
-) -> Result<(), PlotError> {
+) -> Result<Staged, PlotError> {
     let legend = legend_margin(series.iter().map(String::as_str));
     let width =
         (120 + legend + groups.len() as u32 * (series.len() as u32 * 22 + 40)).clamp(640, 1800);
@@ -133,7 +135,7 @@ pub fn horizontal_bars(
     value_desc: &str,
     series: &[String],
     groups: &[BarGroup],
-) -> Result<(), PlotError> {
+) -> Result<Staged, PlotError> {
     let row_h = series.len() as u32 * 9 + 14;
     let height = (110 + groups.len() as u32 * row_h).clamp(300, 4000);
     render_svg(path, (1000, height), |root| {
@@ -239,7 +241,10 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let series = vec!["magyq".to_owned(), "madgwick".to_owned(), "gyint".to_owned()];
         let p = dir.path().join("v.svg");
-        grouped_bars(&p, "BROAD — all trials", "RMSE (°)", &series, &groups()).unwrap();
+        grouped_bars(&p, "BROAD — all trials", "RMSE (°)", &series, &groups())
+            .unwrap()
+            .publish()
+            .unwrap();
         let svg = std::fs::read_to_string(&p).unwrap();
         for needle in
             ["BROAD — all trials", "RMSE (°)", "magyq", "gyint", "heading", "400↑", "#1F77B4"]
@@ -247,7 +252,10 @@ mod tests {
             assert!(svg.to_uppercase().contains(&needle.to_uppercase()), "{needle} missing");
         }
         let p = dir.path().join("h.svg");
-        horizontal_bars(&p, "groups", "total RMSE (°)", &series, &groups()).unwrap();
+        horizontal_bars(&p, "groups", "total RMSE (°)", &series, &groups())
+            .unwrap()
+            .publish()
+            .unwrap();
         let svg = std::fs::read_to_string(&p).unwrap();
         assert!(svg.contains("total RMSE") && svg.contains("madgwick") && svg.contains("400→"));
     }

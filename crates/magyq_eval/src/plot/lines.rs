@@ -6,6 +6,8 @@ use plotters::prelude::*;
 
 use super::legend::{Swatch, legend_margin, plot_box, side_legend};
 use super::palette::color;
+use magyq_io::publish::Staged;
+
 use super::svg::{DrawResult, PlotError, msg, render_svg};
 
 /// One line: a name for the legend, its palette index and its points (`NaN` = gap).
@@ -62,7 +64,7 @@ pub fn error_over_time(
     title: &str,
     y_desc: &str,
     lines: &[Line],
-) -> Result<(), PlotError> {
+) -> Result<Staged, PlotError> {
     render_svg(path, (1100, 520), |root| draw(root, title, y_desc, lines))
 }
 
@@ -138,7 +140,10 @@ mod tests {
         };
         let lines = [line("magyq", 0, 3.0), line("gyint", 1, 1000.0)];
         assert!(symmetric_limit(&lines, 180.0) <= 180.0);
-        error_over_time(&p, "heading error — trial 01", "heading error (°)", &lines).unwrap();
+        error_over_time(&p, "heading error — trial 01", "heading error (°)", &lines)
+            .unwrap()
+            .publish()
+            .unwrap();
         let svg = std::fs::read_to_string(&p).unwrap();
         assert!(svg.contains("heading error — trial 01") && svg.contains("time (s)"));
         assert_eq!(svg.matches("\nmagyq\n").count(), 1, "one legend entry");

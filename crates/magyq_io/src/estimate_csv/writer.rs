@@ -1,4 +1,5 @@
-//! [`EstimateCsvWriter`]: writes the estimate CSV through a temporary file, persisted at finish.
+//! [`EstimateCsvWriter`]: writes the estimate CSV through a temporary file, staged or persisted at
+//! finish.
 
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -7,14 +8,14 @@ use magyq_geometry::Quat;
 use tempfile::NamedTempFile;
 
 use super::header::EstimateCsvHeader;
-use crate::atomic::temp_file_for;
 use crate::error::IoError;
+use crate::publish::{Staged, temp_file_for};
 
 /// Writer of the estimate CSV contract (see [`crate::estimate_csv`]).
 ///
 /// Rows go to a temporary file in the target's directory; [`Self::finish`] renames it onto the
-/// target. Dropping the writer without `finish` removes the temporary file and leaves any existing
-/// target untouched.
+/// target, [`Self::finish_staged`] hands it over to be published with other outputs. Dropping the
+/// writer without either removes the temporary file and leaves any existing target untouched.
 pub struct EstimateCsvWriter {
     path: PathBuf,
     out: BufWriter<NamedTempFile>,
@@ -27,8 +28,7 @@ impl EstimateCsvWriter {
     pub fn create(path: impl AsRef<Path>, header: &EstimateCsvHeader<'_>) -> Result<Self, IoError> {
         let path = path.as_ref().to_path_buf();
         header.validate(&path)?;
-        let tmp =
-            temp_file_for(&path).map_err(|source| IoError::Write { path: path.clone(), source })?;
+        let tmp = temp_file_for(&path)?;
         let mut w =
             Self { path, out: BufWriter::new(tmp), n_extra: header.extra_columns.len(), rows: 0 };
         let lines = format!("{}\n{}\n", header.comment_line(), header.column_line());
@@ -63,12 +63,17 @@ impl EstimateCsvWriter {
 
     /// Flushes, syncs and renames the temporary file onto the target path.
     pub fn finish(self) -> Result<(), IoError> {
+        self.finish_staged()?.publish()
+    }
+
+    /// Flushes and syncs the temporary file; the returned [`Staged`] output is renamed onto the
+    /// target when published (see [`crate::publish`]).
+    pub fn finish_staged(self) -> Result<Staged, IoError> {
         let Self { path, out, .. } = self;
-        let err = |source| IoError::Write { path: path.clone(), source };
-        let tmp = out.into_inner().map_err(|e| err(e.into_error()))?;
-        tmp.as_file().sync_all().map_err(err)?;
-        tmp.persist(&path).map_err(|e| err(e.error))?;
-        Ok(())
+        let tmp = out
+            .into_inner()
+            .map_err(|e| IoError::Write { path: path.clone(), source: e.into_error() })?;
+        Staged::from_temp(tmp, &path)
     }
 
     /// Writes the fields of one row and its line break.

@@ -10,8 +10,8 @@ use mcap::records::{MessageHeader, Metadata};
 use tempfile::NamedTempFile;
 
 use super::json;
-use crate::atomic::{persist, temp_file_for};
 use crate::error::IoError;
+use crate::publish::{Staged, temp_file_for};
 use crate::record::Record;
 
 /// Topic of the estimated orientation as `foxglove.PoseInFrame` (single-filter layout).
@@ -92,8 +92,8 @@ pub(crate) struct Stream {
     pub complete: bool,
 }
 
-/// One MCAP output file, written through a temporary file renamed onto the target by
-/// [`Self::finish`]; dropped without `finish`, the target stays as it was.
+/// One MCAP output file, written through a temporary file staged by [`Self::finish_staged`];
+/// dropped before, the target stays as it was.
 pub(crate) struct McapFile {
     path: PathBuf,
     mcap: Option<Mcap>,
@@ -129,8 +129,7 @@ impl McapFile {
             path: path.clone(),
             source: std::io::Error::other(e),
         };
-        let tmp =
-            temp_file_for(&path).map_err(|source| IoError::Write { path: path.clone(), source })?;
+        let tmp = temp_file_for(&path)?;
         let mut w = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
             .library(format!("magyq {version} (mcap crate {MCAP_CRATE_VERSION})"))
@@ -374,15 +373,15 @@ impl McapFile {
         r.map_err(|e| self.error(e))
     }
 
-    /// Finishes the file and renames it onto the target.
-    pub fn finish(mut self) -> Result<(), IoError> {
+    /// Finishes the file and syncs it; the [`Staged`] output is renamed onto the target when
+    /// published.
+    pub fn finish_staged(mut self) -> Result<Staged, IoError> {
         let mut w = self.mcap.take().ok_or_else(|| finished(&self.path))?;
         w.finish().map_err(|e| self.error(e))?;
         let tmp = w
             .into_inner()
             .into_inner()
             .map_err(|e| IoError::Write { path: self.path.clone(), source: e.into_error() })?;
-        persist(tmp, &self.path)
-            .map_err(|source| IoError::Write { path: self.path.clone(), source })
+        Staged::from_temp(tmp, &self.path)
     }
 }

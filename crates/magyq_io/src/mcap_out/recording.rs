@@ -9,6 +9,7 @@ use magyq_geometry::{Frame, Quat};
 use super::file::{FilterTopics, McapFile, meta};
 use super::json;
 use crate::error::IoError;
+use crate::publish::Staged;
 use crate::record::Record;
 
 /// What the file states about the recording.
@@ -150,7 +151,13 @@ impl RecordingMcapWriter {
 
     /// Writes `magyq.summary` (and `magyq.summary.<key>` with `complete = false` for every
     /// filter not finished), finishes the file and renames it onto the target.
-    pub fn finish(mut self) -> Result<(), IoError> {
+    pub fn finish(self) -> Result<(), IoError> {
+        self.finish_staged()?.publish()
+    }
+
+    /// As [`Self::finish`], but the returned [`Staged`] output is renamed onto the target only
+    /// when published (see [`crate::publish`]).
+    pub fn finish_staged(mut self) -> Result<Staged, IoError> {
         let mut complete = Vec::new();
         let mut incomplete = Vec::new();
         let mut pending = Vec::new();
@@ -177,7 +184,7 @@ impl RecordingMcapWriter {
             ("incomplete", &list(&incomplete)),
         ]);
         self.file.write_metadata("magyq.summary", m)?;
-        self.file.finish()
+        self.file.finish_staged()
     }
 }
 

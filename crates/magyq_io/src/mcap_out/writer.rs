@@ -8,6 +8,7 @@ use magyq_geometry::{Frame, Quat};
 
 use super::file::{FilterTopics, McapFile, meta};
 use crate::error::IoError;
+use crate::publish::Staged;
 use crate::record::Record;
 
 /// What the output states about the run.
@@ -81,7 +82,13 @@ impl EstimateMcapWriter {
 
     /// Writes `summary` as metadata `magyq.summary`, finishes the file and renames it onto the
     /// target.
-    pub fn finish(mut self, summary: &[(String, String)]) -> Result<(), IoError> {
+    pub fn finish(self, summary: &[(String, String)]) -> Result<(), IoError> {
+        self.finish_staged(summary)?.publish()
+    }
+
+    /// Writes `summary` as metadata `magyq.summary` and finishes the file; the returned
+    /// [`Staged`] output is renamed onto the target when published (see [`crate::publish`]).
+    pub fn finish_staged(mut self, summary: &[(String, String)]) -> Result<Staged, IoError> {
         let (estimates, samples, truth) = self.message_counts();
         let mut m: BTreeMap<String, String> = summary.iter().cloned().collect();
         m.insert("time_offset_ns".into(), self.file.offset_ns().to_string());
@@ -89,6 +96,6 @@ impl EstimateMcapWriter {
         m.insert("samples".into(), samples.to_string());
         m.insert("truth_samples".into(), truth.to_string());
         self.file.write_metadata("magyq.summary", m)?;
-        self.file.finish()
+        self.file.finish_staged()
     }
 }

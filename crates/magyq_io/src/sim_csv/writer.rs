@@ -1,4 +1,5 @@
-//! [`SimCsvWriter`]: writes the magyq-sim CSV through a temporary file, renamed at finish.
+//! [`SimCsvWriter`]: writes the magyq-sim CSV through a temporary file, staged or renamed at
+//! finish.
 
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -11,9 +12,9 @@ use nalgebra::Vector3;
 use tempfile::NamedTempFile;
 
 use super::{SIM_CSV_COLUMNS, SIM_CSV_MARKER};
-use crate::atomic::temp_file_for;
 use crate::error::IoError;
 use crate::lines::is_gzip_name;
+use crate::publish::{Staged, temp_file_for};
 
 /// What the comment line states.
 #[derive(Debug, Clone, PartialEq)]
@@ -63,8 +64,8 @@ impl Sink {
 
 /// Writer of the magyq-sim CSV (see [`crate::sim_csv`]).
 ///
-/// Dropping it without [`Self::finish`] removes the temporary file and leaves any existing
-/// target untouched.
+/// Dropping it without [`Self::finish`] or [`Self::finish_staged`] removes the temporary file and
+/// leaves any existing target untouched.
 pub struct SimCsvWriter {
     path: PathBuf,
     sink: Sink,
@@ -84,8 +85,7 @@ impl SimCsvWriter {
         if !(header.rate_hz.is_finite() && header.rate_hz > 0.0) {
             return Err(bad("rate_hz must be finite and > 0"));
         }
-        let tmp =
-            temp_file_for(&path).map_err(|source| IoError::Write { path: path.clone(), source })?;
+        let tmp = temp_file_for(&path)?;
         let buf = BufWriter::new(tmp);
         let sink = if is_gzip_name(&path) {
             Sink::Gzip(GzEncoder::new(buf, Compression::fast()))
@@ -127,6 +127,12 @@ impl SimCsvWriter {
 
     /// Flushes, syncs and renames the temporary file onto the target.
     pub fn finish(self) -> Result<(), IoError> {
+        self.finish_staged()?.publish()
+    }
+
+    /// Flushes and syncs the temporary file; the returned [`Staged`] output is renamed onto the
+    /// target when published (see [`crate::publish`]).
+    pub fn finish_staged(self) -> Result<Staged, IoError> {
         let Self { path, sink, .. } = self;
         let err = |source| IoError::Write { path: path.clone(), source };
         let buf = match sink {
@@ -134,7 +140,7 @@ impl SimCsvWriter {
             Sink::Gzip(g) => g.finish().map_err(err)?,
         };
         let tmp = buf.into_inner().map_err(|e| err(e.into_error()))?;
-        crate::atomic::persist(tmp, &path).map_err(err)
+        Staged::from_temp(tmp, &path)
     }
 
     fn write_fields(&mut self, r: &SimCsvRow) -> std::io::Result<()> {

@@ -12,6 +12,8 @@ use super::events::spans;
 use crate::plot::legend::{Swatch, plot_box, side_legend};
 use crate::plot::lines::segments;
 use crate::plot::palette::color;
+use magyq_io::publish::Staged;
+
 use crate::plot::svg::{DrawResult, PlotError, msg, render_svg};
 
 const WIDTH: u32 = 1200;
@@ -174,8 +176,9 @@ fn events_panel<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Writes the run plot of `d` to `path`; `title` names filter and recording.
-pub fn write_run_plot(path: &Path, title: &str, d: &RunPlotData) -> Result<(), PlotError> {
+/// Draws the run plot of `d` for `path` (staged: it appears there when published); `title`
+/// names filter and recording.
+pub fn write_run_plot(path: &Path, title: &str, d: &RunPlotData) -> Result<Staged, PlotError> {
     let n_events = d.flags.len() + d.updates.len();
     let mut heights = vec![300u32];
     if d.has_truth {

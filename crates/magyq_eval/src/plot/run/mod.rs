@@ -52,7 +52,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let p = std::env::var_os("MAGYQ_KEEP_PLOT")
             .map_or_else(|| dir.path().join("run.svg"), Into::into);
-        write_run_plot(&p, "magyq on test", &d).unwrap();
+        write_run_plot(&p, "magyq on test", &d).unwrap().publish().unwrap();
         let svg = std::fs::read_to_string(&p).unwrap();
         for needle in [
             "magyq on test",
