@@ -258,7 +258,11 @@ impl HeadingMagnetic {
         let s = &self.spec;
         let Some(reference) = self.reference else { return false };
         let (n_tol, d_tol) = (s.norm_tolerance, s.dip_tolerance_rad);
-        // a candidate new field: consistent shape while the sensor turns
+        // a candidate new field: a rejected field of consistent shape while the sensor turns
+        if now.matches(&reference, n_tol, d_tol) {
+            self.candidate = None;
+            self.candidate_s = 0.0;
+        }
         match self.candidate {
             Some(c) if now.matches(&c, n_tol, d_tol) => {
                 let a = (dt_s / 0.5).min(1.0);
@@ -270,10 +274,11 @@ impl HeadingMagnetic {
                     self.candidate_s += dt_s;
                 }
             }
-            _ => {
+            _ if !now.matches(&reference, n_tol, d_tol) => {
                 self.candidate = Some(now);
                 self.candidate_s = 0.0;
             }
+            _ => {}
         }
         let mut ok = now.matches(&reference, n_tol, d_tol);
         if !ok
@@ -366,6 +371,8 @@ impl MeasurementModel<Epoch> for HeadingMagnetic {
         let rate = ctx.sample.gyro_b.map_or(0.0, |g| g.norm());
         let learning = self.learn(now, dt_s);
         if !learning && !self.accept(now, dt_s, rate) {
+            // R = σ²/Δt_u credits only time in which readings could have been used
+            self.since_update_s = 0.0;
             return Ok(false);
         }
         if self.since_update_s < self.spec.update_interval_s {
@@ -373,6 +380,7 @@ impl MeasurementModel<Epoch> for HeadingMagnetic {
         }
         let horizontal = m_n.xy().norm();
         if horizontal < self.spec.min_horizontal * now.norm_ut || earth.xy().norm() == 0.0 {
+            self.since_update_s = 0.0;
             return Ok(false);
         }
         let psi_m = m_n[1].atan2(m_n[0]);

@@ -95,6 +95,7 @@ impl InertialGravitySpec {
             last_index: None,
             since_start_s: 0.0,
             since_update_s: 0.0,
+            since_reading_s: 0.0,
             reference_nav: None,
         })
     }
@@ -118,6 +119,8 @@ pub struct InertialGravity {
     last_index: Option<u64>,
     since_start_s: f64,
     since_update_s: f64,
+    /// Time since the previous accelerometer reading (the low-pass step).
+    since_reading_s: f64,
     reference_nav: Option<Vector3<f64>>,
 }
 
@@ -138,6 +141,7 @@ impl InertialGravity {
                 self.q_i_from_body = q / q.norm();
                 self.since_start_s += ctx.dt_s;
                 self.since_update_s += ctx.dt_s;
+                self.since_reading_s += ctx.dt_s;
             }
             _ => {
                 // I starts at the estimate, so f̄ in I is close to the nav-frame gravity
@@ -145,13 +149,15 @@ impl InertialGravity {
                 self.lowpass.reset();
                 self.since_start_s = 0.0;
                 self.since_update_s = 0.0;
+                self.since_reading_s = 0.0;
             }
         }
         if let Some(y_a) = ctx.sample.acc_b {
             let b_a = self.accel_bias.map_or_else(Vector3::zeros, |xo| vec3_at(x, xo));
             let a_i = h2(&self.q_i_from_body) * (y_a - b_a);
             if a_i.iter().all(|v| v.is_finite()) {
-                self.lowpass.push(&a_i, ctx.dt_s);
+                self.lowpass.push(&a_i, self.since_reading_s);
+                self.since_reading_s = 0.0;
             }
         }
         if ctx.acc.earth_reference

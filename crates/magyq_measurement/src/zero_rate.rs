@@ -188,6 +188,10 @@ impl MeasurementModel<Epoch> for ZeroRate {
     ) -> Result<bool, ModelError> {
         self.since_update_s += ctx.dt_s.max(0.0);
         let Some(rate) = self.detector.push(ctx) else {
+            // R = σ²/Δt_u credits only time at rest (the rest that is still being timed counts)
+            if self.detector.rest_s == 0.0 {
+                self.since_update_s = 0.0;
+            }
             return Ok(false);
         };
         if self.since_update_s < self.spec.update_interval_s || self.since_update_s <= 0.0 {

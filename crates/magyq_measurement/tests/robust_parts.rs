@@ -474,13 +474,11 @@ fn an_epoch_gap_or_a_missing_increment_restarts_inertial_gravity() {
     }
 }
 
-/// SUSPECTED BUG. With an accelerometer at half the epoch rate (every second epoch has no
+/// Regression (found as a suspected bug, fixed). With an accelerometer at half the epoch rate (every second epoch has no
 /// reading, as multi-rate input gives), the low-pass is pushed with the epoch's Δt, not the
 /// time since the previous reading: its time constant (and the warm-up time) in seconds doubles.
 /// A step of 1 m/s² in the horizontal acceleration should be followed alike at either rate.
 #[test]
-#[ignore = "suspected bug: inertial_gravity pushes its low-pass with the epoch's dt_s, not the \
-            time since the previous accelerometer reading; at half-rate readings τ doubles"]
 fn inertial_gravity_time_constant_does_not_depend_on_the_accelerometer_rate() {
     let l = layout(AttitudeParam::RotationError);
     let spec = InertialGravitySpec::default();
@@ -702,14 +700,12 @@ fn heading_magnetic_accepts_a_new_field_seen_while_turning() {
     }
 }
 
-/// SUSPECTED BUG. A field that drifts gradually (norm +30 % over 2 s, then held) while the
+/// Regression (found as a suspected bug, fixed). A field that drifts gradually (norm +30 % over 2 s, then held) while the
 /// sensor turns is accepted as a "new homogeneous field" right away: the candidate tracks the
 /// drift (0.5 s running mean within the 10 % tolerance), so it never restarts, and `candidate_s`
 /// already holds the turning time spent in the *Earth* field before the drift. The documented
 /// rule is that the new field must stay consistent for `new_field_s` (20 s).
 #[test]
-#[ignore = "suspected bug: heading_magnetic's candidate_s counts turning time before the \
-            disturbance; a gradual drift is accepted as a new field at once"]
 fn heading_magnetic_does_not_accept_a_drifting_field_before_new_field_s() {
     let rate = 30f64.to_radians();
     let mut r = HeadingRun::new(HeadingMagneticSpec::default());
@@ -758,14 +754,12 @@ fn heading_magnetic_recovers_after_max_rejection_s() {
     assert!((norm / disturbed.norm() - 1.0).abs() < 1e-6, "reference norm {norm}");
 }
 
-/// SUSPECTED BUG. R = σ_d²/Δt_u where Δt_u includes the time the readings were rejected as
+/// Regression (found as a suspected bug, fixed). R = σ_d²/Δt_u where Δt_u includes the time the readings were rejected as
 /// disturbed: the first update after a 3 s disturbance has R = σ_d²/3.5 s, the weight of 448
 /// readings, from a single reading 0.5 s after the disturbance. (Readings skipped for a large
 /// innovation do reset Δt_u.) Expected: no credit for rejected time, R ≥ σ_d²/(min_undisturbed_s
 /// + 2 Δt).
 #[test]
-#[ignore = "suspected bug: heading_magnetic's Δt_u of R = σ²/Δt_u includes the time readings \
-            were rejected as disturbed (R 450× too small after a 3 s disturbance)"]
 fn heading_magnetic_r_after_a_disturbance_gets_no_credit_for_rejected_time() {
     let spec = HeadingMagneticSpec::default();
     let sd2 = spec.sigma_density_rad_sqrt_s.powi(2);
@@ -932,12 +926,10 @@ fn zero_rate_a_gyro_spike_restarts_the_rest_timer() {
     assert_eq!(after.len() as u64, 5 * HZ as u64 - (spike + 192));
 }
 
-/// SUSPECTED BUG. R = σ_d²/Δt_u with Δt_u the time since the previous update, motion included:
+/// Regression (found as a suspected bug, fixed). R = σ_d²/Δt_u with Δt_u the time since the previous update, motion included:
 /// after 10 s of motion the first rest update has R = σ_d²/11.5 s, although LP(y_g) has only
 /// seen 1.5 s of rest (and τ = 0.5 s). Expected: R ≥ σ_d²/(min_rest_s + 2 Δt).
 #[test]
-#[ignore = "suspected bug: zero_rate's Δt_u of R = σ²/Δt_u includes the time in motion before \
-            the rest period (R 8× too small after 10 s of motion)"]
 fn zero_rate_r_after_motion_gets_no_credit_for_the_motion() {
     let spec = ZeroRateSpec::default();
     let sd2 = spec.sigma_density_rad_s_sqrt_s.powi(2);
