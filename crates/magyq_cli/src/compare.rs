@@ -4,10 +4,11 @@ use std::path::PathBuf;
 
 use magyq_eval::collect_recordings;
 use magyq_eval::compare::{CompareOptions, CompareReport, compare};
-use magyq_eval::report::compare_markdown;
+use magyq_eval::report::{Metric, compare_markdown};
 
 use crate::CliError;
 use crate::configs_arg::load_configs;
+use crate::fixed_cv::fixed_cv;
 use crate::json_out::{is_stdout, write_json};
 use crate::progress::RunBar;
 
@@ -29,6 +30,12 @@ pub struct CompareArgs {
     /// Print nothing but errors (and the JSON if `--json -`).
     #[arg(long)]
     pub quiet: bool,
+    /// Also list K seeded folds by recording with per-fold means (nothing is fitted).
+    #[arg(long)]
+    pub cv: Option<usize>,
+    /// Seed of the `--cv` fold assignment.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
 }
 
 /// Fails (exit 1) when any run failed, after everything was printed and written.
@@ -47,6 +54,7 @@ pub(crate) fn fail_on_errors(report: &CompareReport) -> Result<(), CliError> {
 pub(crate) fn run(args: &CompareArgs) -> Result<(), CliError> {
     let configs = load_configs(&args.configs)?;
     let recordings = collect_recordings(&args.input).map_err(CliError::run)?;
+    crate::fixed_cv::check(args.cv, recordings.len())?;
     let bar = RunBar::new((configs.len() * recordings.len()) as u64, args.quiet);
     let opts = CompareOptions {
         tyrex_metric: args.tyrex_metric,
@@ -55,8 +63,13 @@ pub(crate) fn run(args: &CompareArgs) -> Result<(), CliError> {
     };
     let report = compare(&configs, &recordings, &opts);
     bar.finish();
+    let metric = if args.tyrex_metric { Metric::Tyrex } else { Metric::Broad };
+    let cv = args.cv.map(|k| fixed_cv(&report, k, args.seed, metric)).transpose()?;
     if !args.quiet && !is_stdout(args.json.as_deref()) {
         print!("{}", compare_markdown(&report));
+        if let Some(cv) = &cv {
+            print!("\n{}", crate::fixed_cv::markdown(cv));
+        }
     }
     if let Some(target) = &args.json {
         #[derive(serde::Serialize)]
@@ -64,8 +77,10 @@ pub(crate) fn run(args: &CompareArgs) -> Result<(), CliError> {
             #[serde(flatten)]
             report: &'a CompareReport,
             means: Vec<magyq_eval::compare::ConfigMeans>,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            cv: Option<&'a crate::fixed_cv::FixedCv>,
         }
-        write_json(target, &Json { report: &report, means: report.means() })?;
+        write_json(target, &Json { report: &report, means: report.means(), cv: cv.as_ref() })?;
     }
     fail_on_errors(&report)
 }

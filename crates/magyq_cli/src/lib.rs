@@ -12,6 +12,7 @@ mod compare;
 mod configs_arg;
 pub mod demo;
 mod eval;
+mod fixed_cv;
 mod json_out;
 pub mod print_default;
 mod progress;
@@ -19,6 +20,7 @@ mod run;
 mod run_plot;
 pub mod shipped;
 mod simulate;
+mod tune;
 mod validate;
 
 pub use compare::CompareArgs;
@@ -27,6 +29,7 @@ pub use eval::EvalArgs;
 pub use print_default::PrintDefaultArgs;
 pub use run::RunArgs;
 pub use simulate::SimulateArgs;
+pub use tune::TuneArgs;
 
 /// Attitude and heading estimation with pluggable filters (MAGYQ and baselines).
 #[derive(Debug, Parser)]
@@ -55,6 +58,8 @@ pub enum Command {
     Compare(CompareArgs),
     /// The full benchmark on a dataset folder (BROAD or tyrex): group means, markdown, JSON, charts.
     Eval(EvalArgs),
+    /// Tune keys of a config on datasets: base, in-sample, K-fold CV and sensitivity scores.
+    Tune(TuneArgs),
     /// Print the documented default TOML of a filter, process model, measurement model or detector.
     PrintDefault(PrintDefaultArgs),
     /// Simulate a scenario (configs/scenarios/*.toml) into a magyq-sim CSV that `run` reads.
@@ -107,6 +112,7 @@ where
         Command::Demo(args) => demo::run(&args),
         Command::Compare(args) => compare::run(&args),
         Command::Eval(args) => eval::run(&args),
+        Command::Tune(args) => tune::run(&args),
         Command::PrintDefault(args) => print_default::run(&args),
         Command::Simulate(args) => simulate::run(&args),
     };

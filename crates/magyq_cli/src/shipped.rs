@@ -107,7 +107,8 @@ mod tests {
         let built = shipped_configs().unwrap();
         assert_eq!(built.len(), SHIPPED_CONFIGS.len());
         assert!(built.iter().all(|e| !e.name.is_empty()));
-        // a new folder of filter configs must be listed here too
+        // a new folder of filter configs must be listed here too (search/ holds `magyq tune`
+        // search specs, checked in tests/tune.rs)
         let mut subfolders: Vec<String> = std::fs::read_dir(repo().join("configs"))
             .unwrap()
             .filter_map(|e| {
@@ -116,7 +117,7 @@ mod tests {
             })
             .collect();
         subfolders.sort();
-        assert_eq!(subfolders, ["scenarios", "sensors", "tyrex"], "config folders");
+        assert_eq!(subfolders, ["scenarios", "search", "sensors", "tyrex"], "config folders");
     }
 
     /// `value` without the keys at the dotted `paths`; a numeric segment indexes an array

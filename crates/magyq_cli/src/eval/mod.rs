@@ -1,7 +1,7 @@
 //! `magyq eval`: the full benchmark on a dataset folder (BROAD or tyrex), with group means,
 //! markdown, JSON and bar charts written to an output folder.
 
-mod dataset;
+pub(crate) mod dataset;
 mod outputs;
 
 use std::path::PathBuf;
@@ -46,9 +46,22 @@ pub struct EvalArgs {
     /// Print nothing but errors.
     #[arg(long)]
     pub quiet: bool,
+    /// Also list K seeded folds by recording with per-fold means (cv.md, cv.json in --out).
+    #[arg(long)]
+    pub cv: Option<usize>,
+    /// Seed of the `--cv` fold assignment.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Tune instead: run `magyq tune` with this search spec on the dataset (with `--cv K`,
+    /// the tuning CV protocol; files as `magyq tune` writes them into `--out`).
+    #[arg(long, conflicts_with = "configs")]
+    pub search: Option<PathBuf>,
 }
 
 pub(crate) fn run(args: &EvalArgs) -> Result<(), CliError> {
+    if let Some(spec) = &args.search {
+        return crate::tune::run_from_eval(args, spec);
+    }
     let tyrex_defaults = args.configs.is_empty() && args.dataset == Dataset::Tyrex;
     let configs = if tyrex_defaults {
         tyrex_configs().map_err(CliError::config)?
@@ -56,6 +69,7 @@ pub(crate) fn run(args: &EvalArgs) -> Result<(), CliError> {
         load_configs(&args.configs)?
     };
     let mut prepared = dataset::prepare(args)?;
+    crate::fixed_cv::check(args.cv, prepared.recordings.len())?;
     if tyrex_defaults {
         let presets: Vec<&str> = TYREX_PRESETS.iter().map(|(p, _)| *p).collect();
         prepared.notes.push(format!(
@@ -77,5 +91,8 @@ pub(crate) fn run(args: &EvalArgs) -> Result<(), CliError> {
     let report = compare(&configs, &prepared.recordings, &opts);
     bar.finish();
     outputs::write(args, &prepared, &report)?;
+    if let Some(k) = args.cv {
+        crate::fixed_cv::write_eval(args, k, &report)?;
+    }
     fail_on_errors(&report)
 }
