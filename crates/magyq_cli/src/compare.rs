@@ -4,10 +4,11 @@ use std::path::PathBuf;
 
 use magyq_eval::collect_recordings;
 use magyq_eval::compare::{CompareOptions, CompareReport, compare};
-use magyq_eval::report::compare_markdown;
+use magyq_eval::report::{Metric, compare_markdown};
 
 use crate::CliError;
 use crate::configs_arg::load_configs;
+use crate::fixed_cv::fixed_cv;
 use crate::json_out::{self, is_stdout};
 use crate::outputs::{Outputs, config_files, recording_files};
 use crate::progress::RunBar;
@@ -37,6 +38,12 @@ pub struct CompareArgs {
     /// Print nothing but errors (and the JSON if `--json -`).
     #[arg(long)]
     pub quiet: bool,
+    /// Also list K seeded folds by recording with per-fold means (nothing is fitted).
+    #[arg(long)]
+    pub cv: Option<usize>,
+    /// Seed of the `--cv` fold assignment.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
 }
 
 /// Fails (exit 1) when any run failed, after everything was printed and written.
@@ -56,6 +63,7 @@ pub(crate) fn run(args: &CompareArgs) -> Result<(), CliError> {
     let configs = load_configs(&args.configs)?;
     let references = load_references(&args.reference_dir, &configs)?;
     let recordings = collect_recordings(&args.input).map_err(CliError::run)?;
+    crate::fixed_cv::check(args.cv, recordings.len())?;
     let mut outputs = Outputs::new(args.quiet);
     json_out::declare(&mut outputs, args.json.as_deref())?;
     let inputs: Vec<PathBuf> =
@@ -71,6 +79,8 @@ pub(crate) fn run(args: &CompareArgs) -> Result<(), CliError> {
     };
     let report = compare(&configs, &recordings, &opts);
     bar.finish();
+    let metric = if args.tyrex_metric { Metric::Tyrex } else { Metric::Broad };
+    let cv = args.cv.map(|k| fixed_cv(&report, k, args.seed, metric)).transpose()?;
     let json = match &args.json {
         Some(target) => {
             #[derive(serde::Serialize)]
@@ -78,12 +88,15 @@ pub(crate) fn run(args: &CompareArgs) -> Result<(), CliError> {
                 #[serde(flatten)]
                 report: &'a CompareReport,
                 means: Vec<magyq_eval::compare::ConfigMeans>,
+                #[serde(skip_serializing_if = "Option::is_none")]
+                cv: Option<&'a crate::fixed_cv::FixedCv>,
                 /// Stale temporaries of killed runs removed beside the outputs.
                 stale_temporaries_removed: usize,
             }
             let value = Json {
                 report: &report,
                 means: report.means(),
+                cv: cv.as_ref(),
                 stale_temporaries_removed: outputs.stale_removed(),
             };
             let text = json_out::to_text(&value)?;
@@ -95,6 +108,9 @@ pub(crate) fn run(args: &CompareArgs) -> Result<(), CliError> {
     outputs.commit()?;
     if !args.quiet && !is_stdout(args.json.as_deref()) {
         print!("{}", compare_markdown(&report));
+        if let Some(cv) = &cv {
+            print!("\n{}", crate::fixed_cv::markdown(cv));
+        }
     }
     if let Some(text) = &json {
         json_out::print_if_stdout(args.json.as_deref(), text)?;

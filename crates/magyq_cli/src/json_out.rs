@@ -47,3 +47,14 @@ pub(crate) fn print_if_stdout(target: Option<&Path>, text: &str) -> Result<(), C
     let mut out = std::io::stdout().lock();
     out.write_all(text.as_bytes()).and_then(|()| out.flush()).map_err(CliError::run)
 }
+
+/// Writes `value` as pretty JSON to `target` at once (`-` = stdout), outside a command's
+/// output set: `magyq tune`'s reports and `eval --cv`'s cv.json.
+pub(crate) fn write_json<T: serde::Serialize>(target: &Path, value: &T) -> Result<(), CliError> {
+    let text = to_text(value)?;
+    if is_stdout(Some(target)) {
+        return print_if_stdout(Some(target), &text);
+    }
+    magyq_eval::write_atomic(target, text.as_bytes())
+        .map_err(|e| CliError::run(anyhow::anyhow!("{}: cannot write: {e}", target.display())))
+}
