@@ -478,8 +478,9 @@ fn eval_tyrex_defaults_to_the_tyrex_presets() {
         .iter()
         .filter_map(|c| c["name"].as_str())
         .collect();
-    assert_eq!(names.len(), 9, "{names:?}");
+    assert_eq!(names.len(), 10, "{names:?}");
     for preset in [
+        "mekf_robust",
         "magyq_tyrex",
         "gyint_tyrex",
         "marg_ekf_tyrex",

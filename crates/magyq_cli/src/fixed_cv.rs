@@ -186,7 +186,7 @@ mod tests {
             error: None,
         };
         CompareReport {
-            configs: vec![ConfigInfo { name: "c".into(), source: "x".into() }],
+            configs: vec![ConfigInfo { name: "c".into(), source: "x".into(), reference: false }],
             recordings: values
                 .iter()
                 .enumerate()

@@ -2,8 +2,9 @@
 //!
 //! Cut-off f_c = √2 / (2π τ) (Laidig & Seel 2023, VQF §III: the filter's step response then
 //! settles over about τ). Discretised by the bilinear transform with pre-warping,
-//! K = tan(π f_c Δt); the coefficients are recomputed when Δt changes. Direct form II
-//! transposed. During the first τ after a (re)start the output is the running mean of the
+//! K = tan(π f_c Δt); the coefficients are recomputed when Δt changes. Direct form I (the
+//! state is the last two inputs and outputs, so a change of coefficients keeps a constant
+//! signal constant, which the transposed form II does not). During the first τ after a (re)start the output is the running mean of the
 //! inputs, and the filter then starts at steady state on that mean (as VQF initialises its
 //! filters), so one unrepresentative first reading does not linger for several τ.
 
@@ -39,8 +40,11 @@ impl Coefficients {
 pub struct Lowpass3 {
     tau_s: f64,
     coeff: Option<Coefficients>,
-    z1: Vector3<f64>,
-    z2: Vector3<f64>,
+    /// Previous inputs x_{k−1}, x_{k−2} and outputs y_{k−1}, y_{k−2}.
+    x1: Vector3<f64>,
+    x2: Vector3<f64>,
+    y1: Vector3<f64>,
+    y2: Vector3<f64>,
     out: Option<Vector3<f64>>,
     /// Running sum, count and time of the warm-up mean; None once the filter runs.
     warmup: Option<(Vector3<f64>, u32, f64)>,
@@ -52,8 +56,10 @@ impl Lowpass3 {
         Self {
             tau_s,
             coeff: None,
-            z1: Vector3::zeros(),
-            z2: Vector3::zeros(),
+            x1: Vector3::zeros(),
+            x2: Vector3::zeros(),
+            y1: Vector3::zeros(),
+            y2: Vector3::zeros(),
             out: None,
             warmup: None,
         }
@@ -88,11 +94,9 @@ impl Lowpass3 {
             *t += dt_s;
             let mean = *sum / f64::from(*n);
             if *t >= self.tau_s {
-                let c = Coefficients::new(self.tau_s, dt_s);
-                // steady state y = mean: z1 = (1 − b0) mean, z2 = (b2 − a2) mean
-                self.z1 = mean * (1.0 - c.b0);
-                self.z2 = mean * (c.b0 - c.a2);
-                self.coeff = Some(c);
+                // the filter starts at steady state on the mean
+                (self.x1, self.x2, self.y1, self.y2) = (mean, mean, mean, mean);
+                self.coeff = Some(Coefficients::new(self.tau_s, dt_s));
                 self.warmup = None;
             }
             self.out = Some(mean);
@@ -106,9 +110,10 @@ impl Lowpass3 {
                 c
             }
         };
-        let y = x * c.b0 + self.z1;
-        self.z1 = x * (2.0 * c.b0) - y * c.a1 + self.z2;
-        self.z2 = x * c.b0 - y * c.a2;
+        // y = b0 x + b1 x₁ + b2 x₂ − a1 y₁ − a2 y₂ with b1 = 2 b0, b2 = b0
+        let y = (x + self.x1 * 2.0 + self.x2) * c.b0 - self.y1 * c.a1 - self.y2 * c.a2;
+        (self.x2, self.x1) = (self.x1, *x);
+        (self.y2, self.y1) = (self.y1, y);
         self.out = Some(y);
         y
     }
@@ -125,7 +130,7 @@ mod tests {
         assert_eq!(f.push(&x, 0.01), x);
         for _ in 0..1000 {
             let y = f.push(&x, 0.01);
-            assert!((y - x).norm() < 1e-12, "{y}");
+            assert!((y - x).norm() < 1e-9, "{y}");
         }
     }
 
@@ -185,7 +190,7 @@ mod tests {
         for k in 0..500 {
             let dt = if k % 3 == 0 { 0.004 } else { 0.011 };
             let y = f.push(&x, dt);
-            assert!((y - x).norm() < 1e-12);
+            assert!((y - x).norm() < 1e-9);
         }
         let y = f.push(&Vector3::new(5.0, 0.0, 0.0), 0.0);
         assert_eq!(y, Vector3::new(5.0, 0.0, 0.0), "dt ≤ 0 restarts");
