@@ -6,6 +6,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use assert_cmd::Command;
+use common::cli::{code, stderr, stdout};
 use magyq::io::mcap_in::inventory;
 use magyq::io::mcap_out::{TRUTH_TF_TOPIC, TRUTH_TOPIC};
 use serde_json::Value;
@@ -16,33 +17,6 @@ fn magyq() -> Command {
 
 fn repo(rel: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(rel)
-}
-
-fn stdout(out: &std::process::Output) -> String {
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn stderr(out: &std::process::Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-/// Runs and checks the exit code; a one-line error on stderr for codes 1 and 2.
-fn code(cmd: &mut Command, expected: i32) -> std::process::Output {
-    let out = cmd.output().expect("runs");
-    assert_eq!(
-        out.status.code(),
-        Some(expected),
-        "stdout:\n{}\nstderr:\n{}",
-        stdout(&out),
-        stderr(&out)
-    );
-    if expected != 0 {
-        let err = stderr(&out);
-        assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
-        assert!(err.starts_with("error: "), "{err}");
-        assert!(!err.contains("backtrace") && !err.contains("panicked"), "{err}");
-    }
-    out
 }
 
 fn read_json(path: &Path) -> Value {

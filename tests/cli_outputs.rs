@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, SystemTime};
 
 use assert_cmd::Command;
+use common::cli::{code, stderr, stdout};
 
 fn magyq() -> Command {
     Command::cargo_bin("magyq").expect("binary built")
@@ -23,33 +24,6 @@ fn repo(rel: &str) -> PathBuf {
 const SMALL: &str = "crates/magyq_io/tests/data/broad_20rows.csv";
 const TRIAL_15: &str = "tests/data/broad/15_undisturbed_fast_translation_A.csv.gz";
 const BAG: &str = "tests/data/mcap/broad01_20s_ros2.mcap";
-
-fn stdout(out: &std::process::Output) -> String {
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn stderr(out: &std::process::Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-/// Runs and checks the exit code; a single `error: ` line on stderr for codes 1 and 2.
-fn code(cmd: &mut Command, expected: i32) -> std::process::Output {
-    let out = cmd.output().expect("runs");
-    assert_eq!(
-        out.status.code(),
-        Some(expected),
-        "stdout:\n{}\nstderr:\n{}",
-        stdout(&out),
-        stderr(&out)
-    );
-    if expected != 0 {
-        let err = stderr(&out);
-        assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
-        assert!(err.starts_with("error: "), "{err}");
-        assert!(!err.contains("panicked"), "{err}");
-    }
-    out
-}
 
 /// The names in `dir`, sorted.
 fn listing(dir: &Path) -> Vec<String> {

@@ -39,4 +39,5 @@ pub fn score_config_on_fixture(config_name: &str, trial: &str) -> BroadScore {
     let text = std::fs::read_to_string(config(config_name)).unwrap_or_else(|e| panic!("{e}"));
     run_toml_on_fixture(&text, trial).score.unwrap_or_else(|| panic!("{trial} has truth"))
 }
+pub mod cli;
 pub mod sim;
