@@ -1,4 +1,5 @@
 //! Running the `magyq` binary in tests: output text and exit-code checks.
+#![allow(clippy::expect_used)]
 
 use assert_cmd::Command;
 
