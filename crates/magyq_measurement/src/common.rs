@@ -134,6 +134,23 @@ impl AttitudeSlot {
     }
 }
 
+/// Which epoch a stateful model saw last: a model that keeps filters across epochs restarts
+/// them when an epoch was skipped (the pipeline re-initialised, or did not call it).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct EpochSequence {
+    last_index: Option<u64>,
+}
+
+impl EpochSequence {
+    /// Records epoch `index`; true when it directly follows the previous one.
+    #[inline]
+    pub fn follows(&mut self, index: u64) -> bool {
+        let consecutive = self.last_index.is_some_and(|i| i + 1 == index);
+        self.last_index = Some(index);
+        consecutive
+    }
+}
+
 /// ZYX Euler angles (roll, pitch, yaw) at `offset` of x.
 fn euler_at(x: &[f64], offset: usize) -> EulerZyx {
     EulerZyx { roll_rad: x[offset], pitch_rad: x[offset + 1], yaw_rad: x[offset + 2] }

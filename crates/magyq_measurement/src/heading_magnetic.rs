@@ -31,7 +31,7 @@ use magyq_spec::{KeyPath, SpecError, non_negative, positive};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use crate::common::{AttitudeSlot, check_common, require_attitude};
+use crate::common::{AttitudeSlot, EpochSequence, check_common, require_attitude};
 use crate::spec::{BoxedMeasurement, MeasurementModelSpec};
 
 /// Spec of `kind = "heading_magnetic"`.
@@ -143,7 +143,7 @@ impl HeadingMagneticSpec {
             undisturbed_s: 0.0,
             rejected_s: 0.0,
             since_update_s: 0.0,
-            last_index: None,
+            sequence: EpochSequence::default(),
             large_innovation_s: 0.0,
             learning: None,
             counts: DisturbanceCounts::default(),
@@ -209,7 +209,7 @@ pub struct HeadingMagnetic {
     undisturbed_s: f64,
     rejected_s: f64,
     since_update_s: f64,
-    last_index: Option<u64>,
+    sequence: EpochSequence,
     /// How long the innovations of accepted fields have stayed above `max_innovation_rad`.
     large_innovation_s: f64,
     /// Sums of norm and dip, count and elapsed time while learning the reference.
@@ -347,8 +347,7 @@ impl MeasurementModel<Epoch> for HeadingMagnetic {
         h: &mut MatWriter<'_>,
         r: &mut MatWriter<'_>,
     ) -> Result<bool, ModelError> {
-        let consecutive = self.last_index.is_some_and(|i| i + 1 == ctx.index);
-        self.last_index = Some(ctx.index);
+        let consecutive = self.sequence.follows(ctx.index);
         let dt_s = if consecutive { ctx.dt_s } else { 0.0 };
         self.since_update_s += dt_s;
         if ctx.mag.earth_reference

@@ -27,7 +27,7 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use crate::common::{
-    AttitudeSlot, blocks, check_common, optional_vector, require_attitude, vec3_at,
+    AttitudeSlot, EpochSequence, blocks, check_common, optional_vector, require_attitude, vec3_at,
 };
 use crate::lowpass::Lowpass3;
 use crate::spec::{BoxedMeasurement, MeasurementModelSpec};
@@ -92,7 +92,7 @@ impl InertialGravitySpec {
             spec: self.clone(),
             lowpass: Lowpass3::new(self.tau_s),
             q_i_from_body: identity(),
-            last_index: None,
+            sequence: EpochSequence::default(),
             since_start_s: 0.0,
             since_update_s: 0.0,
             since_reading_s: 0.0,
@@ -116,7 +116,7 @@ pub struct InertialGravity {
     spec: InertialGravitySpec,
     lowpass: Lowpass3,
     q_i_from_body: Quat,
-    last_index: Option<u64>,
+    sequence: EpochSequence,
     since_start_s: f64,
     since_update_s: f64,
     /// Time since the previous accelerometer reading (the low-pass step).
@@ -133,8 +133,7 @@ impl InertialGravity {
     /// Advances the strapdown frame and the filter by one epoch; restarts both when an epoch
     /// was skipped or the propagation gave no increment.
     fn advance(&mut self, ctx: &Epoch, x: &[f64]) {
-        let consecutive = self.last_index.is_some_and(|i| i + 1 == ctx.index);
-        self.last_index = Some(ctx.index);
+        let consecutive = self.sequence.follows(ctx.index);
         match (consecutive, ctx.increment) {
             (true, Some(dq)) => {
                 let q = quat_mul(&self.q_i_from_body, &dq);

@@ -16,7 +16,7 @@ use magyq_spec::{KeyPath, SpecError, non_negative, positive};
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::common::{check_common, require_vector, vec3_at};
+use crate::common::{EpochSequence, check_common, require_vector, vec3_at};
 use crate::lowpass::Lowpass3;
 use crate::spec::{BoxedMeasurement, MeasurementModelSpec};
 
@@ -114,7 +114,7 @@ pub struct RestDetector {
     max_rate: f64,
     min_rest_s: f64,
     rest_s: f64,
-    last_index: Option<u64>,
+    sequence: EpochSequence,
 }
 
 impl RestDetector {
@@ -127,15 +127,14 @@ impl RestDetector {
             max_rate: spec.max_rate_rad_s,
             min_rest_s: spec.min_rest_s,
             rest_s: 0.0,
-            last_index: None,
+            sequence: EpochSequence::default(),
         }
     }
 
     /// Pushes one epoch; returns the low-passed rate when at rest. A skipped epoch or a missing
     /// gyro or accelerometer reading ends the rest period.
     pub fn push(&mut self, ctx: &Epoch) -> Option<Vector3<f64>> {
-        let consecutive = self.last_index.is_some_and(|i| i + 1 == ctx.index);
-        self.last_index = Some(ctx.index);
+        let consecutive = self.sequence.follows(ctx.index);
         let (Some(g), Some(a)) = (ctx.sample.gyro_b, ctx.sample.acc_b) else {
             self.rest_s = 0.0;
             return None;
