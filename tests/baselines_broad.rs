@@ -24,9 +24,9 @@ const BOUNDS_DEG: [(&str, [f64; 4]); 5] = [
     ("mekf_robust.toml", [BOUND_ROBUST[0], BOUND_ROBUST[1], BOUND_ROBUST[2], BOUND_ROBUST[3]]),
 ];
 
-/// Bounds for `mekf_robust` (01, 15, 29, 33), degrees, from its measured 1.89 / 2.68 / 1.62 /
-/// 6.16 plus ~15 % (33, a magnet 2 cm from the sensor, is its worst BROAD trial).
-const BOUND_ROBUST: [f64; 4] = [2.2, 3.1, 1.9, 7.1];
+/// Bounds for `mekf_robust` (01, 15, 29, 33), degrees, from its measured 1.26 / 2.04 / 2.09 /
+/// 1.94 plus ~15 %.
+const BOUND_ROBUST: [f64; 4] = [1.45, 2.35, 2.4, 2.25];
 
 #[test]
 fn baselines_score_within_bounds_on_every_fixture() {

@@ -88,6 +88,20 @@ fn out_of_range_value_fails_at_build_with_its_key_path() {
     assert_eq!(e.path.as_str(), "name");
 }
 
+/// Consider states need sequential updates: with `stack_updates = true` the build fails at
+/// the update's `consider` key.
+#[test]
+fn consider_states_with_stacked_updates_fail_at_the_consider_key() {
+    magyq::link_all_parts();
+    let base = std::fs::read_to_string(configs_dir().join("mekf_robust.toml")).expect("reads");
+    assert!(base.contains("consider = [\"gyro_bias\"]"), "the preset uses consider states");
+    let text = base.replace("stack_updates = false", "stack_updates = true");
+    let e = FilterConfig::from_toml_str(&text, "t.toml").expect("parses").build().err();
+    let e = e.expect("stacked updates with consider states");
+    assert_eq!(e.path.as_str(), "filter.updates[0].consider", "{e}");
+    assert!(e.reason.contains("stack_updates = false"), "{e}");
+}
+
 #[test]
 fn wrong_type_names_the_key() {
     let e = parse_err("name = \"g\"\nframe = \"nwu\"\n[filter]\nkind = \"gyint\"\n");

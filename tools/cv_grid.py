@@ -8,7 +8,9 @@ all recordings), K-fold CV (held-out) and the per-recording table; writes JSON.
 
     python3 tools/cv_grid.py --base configs/mekf_robust.toml --grid tools/grids/mekf_robust.json \
         --broad ../shared/data/broad --tyrex ../shared/data/tyrex-attitude-smartphones \
-        --folds 5 --seed 1 --out /tmp/cv
+        --broad-reference VQF_BROAD --tyrex-reference VQF_TYREX --folds 5 --seed 1 --out cv-out
+
+(VQF_* = folders written by tools/peers/vqf_estimates.py; optional: a column of the same metric)
 
 The grid file is JSON: {"key": [values...], ...}; every key must appear exactly once in the base
 config as `key = value`. The objective is the mean BROAD total RMSE divided by --broad-scale plus
@@ -33,24 +35,37 @@ def grid_configs(base_text, grid, outdir):
         paths.append((f"g{i:04d}", dict(zip(keys, values)), p))
     return paths
 
-def scores(binary, cmd, configs, path, outdir, key):
+# BROAD heading and inclination RMSE per config and recording (printed beside the total)
+PARTS = {}
+
+def scores(binary, cmd, configs, path, outdir, key, reference=None):
+    """Per config, per recording: the dataset's score; and the reference column's, if any."""
     out = os.path.join(outdir, f"{key}.json")
     args = [binary] + cmd + ["--configs"] + [p for _, _, p in configs] + ["--quiet", "--json", out]
-    if key == "broad":
-        args[1:1] = []
+    if reference:
+        args += ["--reference-dir", reference]
     subprocess.run(args, check=False)
     with open(out) as f:
         d = json.load(f)
-    table = {}
+    refs = {c["name"] for c in d["configs"] if c.get("reference")}
+    table, ref_table = {}, {}
     for r in d["recordings"]:
         for run in r["runs"]:
+            if run["config"] in refs:
+                st = run.get("stats")
+                v = (st["broad"]["total_rmse_deg"] if key == "broad" else st["tyrex"]["mean_angle_deg"]) if st else float("nan")
+                ref_table[r["name"]] = v
+                continue
             st = run.get("stats")
             if key == "broad":
                 v = st["broad"]["total_rmse_deg"] if st else 90.0
             else:
                 v = st["tyrex"]["mean_angle_deg"] if st else 180.0
             table.setdefault(run["config"], {})[r["name"]] = v
-    return table
+            if key == "broad" and st:
+                b = st["broad"]
+                PARTS.setdefault(run["config"], {})[r["name"]] = (b["heading_rmse_deg"], b["inclination_rmse_deg"])
+    return table, ref_table
 
 def folds_of(names, k, seed):
     names = sorted(names)
@@ -67,6 +82,8 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--broad-scale", type=float, default=2.38)
     ap.add_argument("--tyrex-scale", type=float, default=10.13)
+    ap.add_argument("--broad-reference", help="estimate CSVs of a peer (e.g. VQF) for BROAD: one more column")
+    ap.add_argument("--tyrex-reference", help="the same for tyrex")
     ap.add_argument("--binary", default="target/release/magyq")
     ap.add_argument("--out", default="cv-out")
     a = ap.parse_args()
@@ -76,11 +93,11 @@ def main():
     with open(a.grid) as f:
         grid = json.load(f)
     configs = grid_configs(base_text, grid, a.out)
-    data = {}
+    data, refs = {}, {}
     if a.broad:
-        data["broad"] = scores(a.binary, ["eval", "--dataset", "broad", "--path", a.broad, "--out", os.path.join(a.out, "eval_broad")], configs, a.broad, a.out, "broad")
+        data["broad"], refs["broad"] = scores(a.binary, ["eval", "--dataset", "broad", "--path", a.broad, "--out", os.path.join(a.out, "eval_broad")], configs, a.broad, a.out, "broad", a.broad_reference)
     if a.tyrex:
-        data["tyrex"] = scores(a.binary, ["eval", "--dataset", "tyrex", "--path", a.tyrex, "--out", os.path.join(a.out, "eval_tyrex")], configs, a.tyrex, a.out, "tyrex")
+        data["tyrex"], refs["tyrex"] = scores(a.binary, ["eval", "--dataset", "tyrex", "--path", a.tyrex, "--out", os.path.join(a.out, "eval_tyrex")], configs, a.tyrex, a.out, "tyrex", a.tyrex_reference)
     scale = {"broad": a.broad_scale, "tyrex": a.tyrex_scale}
     folds = {ds: folds_of(next(iter(t.values())).keys(), a.folds, a.seed) for ds, t in data.items()}
 
@@ -113,12 +130,25 @@ def main():
         ins = t[best_all]
         mean_in = sum(ins.values()) / len(ins)
         mean_cv = sum(held[ds].values()) / len(held[ds])
-        print(f"\n{ds}: in-sample {mean_in:.3f}  {a.folds}-fold CV {mean_cv:.3f}  (gap {mean_cv - mean_in:+.3f})")
-        print("| recording | fold | in-sample | CV (held out) |\n|---|---:|---:|---:|")
+        ref = refs[ds]
+        line = f"\n{ds}: in-sample {mean_in:.3f}  {a.folds}-fold CV {mean_cv:.3f}  (gap {mean_cv - mean_in:+.3f})"
+        if ref:
+            line += f"  reference {sum(ref.values()) / len(ref):.3f}"
+        if ds == "broad" and PARTS:
+            def parts(pick):
+                hs = [pick(n)[0] for n in ins]
+                ic = [pick(n)[1] for n in ins]
+                return f"heading {sum(hs) / len(hs):.3f}, inclination {sum(ic) / len(ic):.3f}"
+            line += f"\n  in-sample {parts(lambda n: PARTS[best_all][n])}"
+            line += f"\n  CV        {parts(lambda n: PARTS[chosen[folds[ds][n]]][n])}"
+        print(line)
+        head = "| recording | fold | in-sample | CV (held out) |" + (" reference |" if ref else "")
+        print(head + "\n|---|---:|---:|---:|" + ("---:|" if ref else ""))
         for n in sorted(ins):
-            print(f"| {n} | {folds[ds][n]} | {ins[n]:.2f} | {held[ds][n]:.2f} |")
+            cell = f" {ref[n]:.2f} |" if ref else ""
+            print(f"| {n} | {folds[ds][n]} | {ins[n]:.2f} | {held[ds][n]:.2f} |{cell}")
         report["datasets"][ds] = {"in_sample_mean": mean_in, "cv_mean": mean_cv,
-                                  "in_sample": ins, "cv": held[ds]}
+                                  "in_sample": ins, "cv": held[ds], "reference": ref}
     with open(os.path.join(a.out, "cv_report.json"), "w") as f:
         json.dump(report, f, indent=1)
 

@@ -210,8 +210,8 @@ impl Ekf {
         model: &mut M,
         ctx: &C,
     ) -> Result<UpdateReport, EkfError> {
-        let (m, gate) = (model.dim(), model.chi2_gate());
-        self.update_core(m, gate, |x, y, h, r| model.measure(ctx, x, y, h, r))
+        let (m, gate, consider) = (model.dim(), model.chi2_gate(), model.consider_mask());
+        self.update_core(m, gate, consider, |x, y, h, r| model.measure(ctx, x, y, h, r))
             .map_err(|e| e.named(model.name()))
     }
 
@@ -239,7 +239,7 @@ impl Ekf {
             &mut MatWriter<'_>,
         ) -> Result<bool, ModelError>,
     {
-        self.update_core(m, chi2_gate, f).map_err(|e| e.named(name))
+        self.update_core(m, chi2_gate, 0, f).map_err(|e| e.named(name))
     }
 
     fn predict_core<F>(&mut self, model: F) -> Result<(), Fail>
@@ -281,6 +281,7 @@ impl Ekf {
         &mut self,
         m: usize,
         gate: Option<f64>,
+        consider: u64,
         model: F,
     ) -> Result<UpdateReport, Fail>
     where
@@ -328,6 +329,9 @@ impl Ekf {
             BlockOut::NotPositiveDefinite => return Err(Fail::NotPositiveDefinite),
             BlockOut::NonFinite => return Err(Fail::NonFiniteState("update")),
         };
+        if consider != 0 {
+            self.keep_consider_states(consider);
+        }
         self.commit_update()?;
         Ok(UpdateReport { outcome: UpdateOutcome::Applied, nis, dim: m })
     }

@@ -19,13 +19,16 @@
 //! each P⁺ = P − k bᵀ − b kᵀ + s k kᵀ (b = P h, s = hᵀ P h + r), with the block NIS the sum of
 //! the rows' ỹ² / s, and P is then symmetrised in full. Only the columns of H the model wrote
 //! are touched ([`MatWriter`] records what it wrote). [`Ekf::update_stacked`] applies several
-//! measurement models at one linearisation point with per-block gating. Propagation skips
+//! measurement models at one linearisation point with per-block gating. An update may keep
+//! some states out of its correction (Schmidt–Kalman consider states,
+//! [`MeasurementModel::consider_mask`]). Propagation skips
 //! the products for diagonal rows of F (constant and Gauss–Markov states): when n ≤ 12 and
 //! only the first four rows of F can be general (every shipped attitude filter), a register
 //! kernel forms T = F_G P and U = T F_Gᵀ in four-lane groups; other structures use faer's
 //! products. P, F and Q are stored with the leading dimension padded to a multiple of four.
 
 mod block_kernel;
+mod consider;
 mod dense;
 mod engine;
 mod error;

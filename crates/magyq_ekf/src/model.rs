@@ -32,6 +32,12 @@ pub trait MeasurementModel<C: ?Sized>: Send {
     fn counters(&self) -> Vec<(&'static str, u64)> {
         Vec::new()
     }
+    /// Error-state components this update leaves unchanged, with their covariance block
+    /// (Schmidt–Kalman consider states): bit j = component j of δx. The other components are
+    /// corrected as by the optimal update. Not supported by stacked updates. None by default.
+    fn consider_mask(&self) -> u64 {
+        0
+    }
     /// Returns `Ok(false)` when the update does not apply at this epoch (then nothing is changed).
     /// `y`: m, `h`: m × dx_dim, `r`: m × m; all zeroed by the engine before the call.
     fn measure(

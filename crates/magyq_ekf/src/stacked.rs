@@ -11,7 +11,7 @@ use std::ops::DerefMut;
 use crate::block_kernel::BlockOut;
 use crate::dense::all_finite;
 use crate::engine::Ekf;
-use crate::error::{EkfError, Fail};
+use crate::error::{EkfError, Fail, ModelError};
 use crate::model::MeasurementModel;
 use crate::report::{Refusal, UpdateOutcome, UpdateReport};
 use crate::scalar::non_finite_block;
@@ -58,6 +58,12 @@ impl Ekf {
         }
         let mut total = 0;
         for model in models.iter() {
+            if model.consider_mask() != 0 {
+                return Err(Fail::Model(ModelError::new(
+                    "consider states need sequential updates (stack_updates = false)",
+                ))
+                .named(model.name()));
+            }
             let m = model.dim();
             if m == 0 || m > self.max_m {
                 return Err(Fail::Dimension { expected: self.max_m, got: m }.named(model.name()));

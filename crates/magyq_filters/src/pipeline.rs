@@ -279,6 +279,12 @@ impl EkfFilter {
                     format!("measurement dimension {} is outside 1..={MAX_MEAS_DIM}", model.dim()),
                 ));
             }
+            if spec.stack_updates && model.consider_mask() != 0 {
+                return Err(SpecError::new(
+                    p.key("consider"),
+                    "consider states need sequential updates (`stack_updates = false`)",
+                ));
+            }
             models.push(model);
         }
         let counts = vec![UpdateCounts::default(); models.len()];

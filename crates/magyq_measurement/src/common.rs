@@ -285,6 +285,37 @@ pub fn optional_vector(
     require_vector(layout, path, name, len).map(Some)
 }
 
+/// The consider-state mask of an update (`consider = ["gyro_bias", …]`): every error-state
+/// component of the named blocks (see `MeasurementModel::consider_mask`). A SpecError at
+/// `path.consider` for an unknown block, the attitude block, or a layout beyond 64 components.
+pub fn consider_mask(
+    layout: &StateLayout,
+    path: &KeyPath,
+    names: &[String],
+) -> Result<u64, SpecError> {
+    let key = path.key("consider");
+    let mut mask = 0u64;
+    for name in names {
+        let Some(b) = layout.block(name) else {
+            let have: Vec<&str> = layout.blocks().iter().map(|b| b.name.as_str()).collect();
+            return Err(SpecError::new(
+                key,
+                format!("no state block `{name}` (blocks: [{}])", have.join(", ")),
+            ));
+        };
+        if name == blocks::ATTITUDE {
+            return Err(SpecError::new(key, "the attitude block cannot be a consider state"));
+        }
+        if b.dx_offset + b.dx_len > 64 {
+            return Err(SpecError::new(key, "consider states need an error state of ≤ 64"));
+        }
+        for j in b.dx_offset..b.dx_offset + b.dx_len {
+            mask |= 1 << j;
+        }
+    }
+    Ok(mask)
+}
+
 /// Checks the fields every update has: `chi2_gate` (None or > 0) and `r_inflation` (> 0).
 pub(crate) fn check_common(
     path: &KeyPath,

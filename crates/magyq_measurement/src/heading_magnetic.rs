@@ -22,7 +22,9 @@
 //! for `new_field_s` while the gyro turned at ≥ `new_field_min_rate_rad_s` (a field that
 //! keeps its norm and dip through rotations is homogeneous); after `max_rejection_s` of
 //! continuous rejection the current field becomes the reference (recovery trigger, x-io
-//! Fusion's idea). Both are counted.
+//! Fusion's idea), or, with `disturbed_r_factor` > 0, disturbed readings are used with R ×
+//! factor while a leaky rejection count (full after learning) is full (VQF's policy). All
+//! counted; every timer runs on the time between readings.
 
 use magyq_ekf::{MatWriter, MeasurementModel, ModelError, StateLayout};
 use magyq_geometry::h2;
@@ -31,7 +33,7 @@ use magyq_spec::{KeyPath, SpecError, non_negative, positive};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use crate::common::{AttitudeSlot, EpochSequence, check_common, require_attitude};
+use crate::common::{AttitudeSlot, EpochSequence, check_common, consider_mask, require_attitude};
 use crate::spec::{BoxedMeasurement, MeasurementModelSpec};
 
 /// Spec of `kind = "heading_magnetic"`.
@@ -63,6 +65,13 @@ pub struct HeadingMagneticSpec {
     /// After this long rejected, the current field becomes the reference, s (0: never).
     /// Default 60.
     pub max_rejection_s: f64,
+    /// R factor for disturbed readings once the rejection has lasted `max_rejection_s`
+    /// (0: never use them; then the current field becomes the reference instead). With a
+    /// factor, the rejection time is a leaky count (+Δt per rejected reading, capped at
+    /// `max_rejection_s`, −2Δt per accepted one) that starts full after the learning time, so
+    /// that a reference learned in a disturbed place never locks the heading out (the policy of
+    /// Laidig & Seel 2023's magnetic rejection, their factor 2 on the gain ≈ 4 on R). Default 0.
+    pub disturbed_r_factor: f64,
     /// Time constant with which an accepted field's norm and dip pull the reference, s (0:
     /// fixed reference). Tracks the slow changes of a building's field. Default 20.
     pub reference_tau_s: f64,
@@ -84,6 +93,10 @@ pub struct HeadingMagneticSpec {
     pub chi2_gate: Option<f64>,
     /// Factor on R. Default 1.0.
     pub r_inflation: f64,
+    /// State blocks this update must not correct (Schmidt–Kalman consider states), e.g.
+    /// `["gyro_bias"]`. Default none.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub consider: Vec<String>,
 }
 
 impl Default for HeadingMagneticSpec {
@@ -98,6 +111,7 @@ impl Default for HeadingMagneticSpec {
             new_field_s: 20.0,
             new_field_min_rate_rad_s: 20f64.to_radians(),
             max_rejection_s: 60.0,
+            disturbed_r_factor: 0.0,
             reference_tau_s: 20.0,
             min_horizontal: 0.05,
             rate_inflation_rad_s: 0.0,
@@ -105,6 +119,7 @@ impl Default for HeadingMagneticSpec {
             innovation_recovery_s: 5.0,
             chi2_gate: None,
             r_inflation: 1.0,
+            consider: Vec::new(),
         }
     }
 }
@@ -125,6 +140,7 @@ impl HeadingMagneticSpec {
         non_negative(path, "new_field_s", self.new_field_s)?;
         non_negative(path, "new_field_min_rate_rad_s", self.new_field_min_rate_rad_s)?;
         non_negative(path, "max_rejection_s", self.max_rejection_s)?;
+        non_negative(path, "disturbed_r_factor", self.disturbed_r_factor)?;
         non_negative(path, "rate_inflation_rad_s", self.rate_inflation_rad_s)?;
         non_negative(path, "reference_tau_s", self.reference_tau_s)?;
         non_negative(path, "max_innovation_rad", self.max_innovation_rad)?;
@@ -134,6 +150,7 @@ impl HeadingMagneticSpec {
         }
         check_common(path, self.chi2_gate, self.r_inflation)?;
         Ok(HeadingMagnetic {
+            consider: consider_mask(layout, path, &self.consider)?,
             attitude: require_attitude(layout, path)?,
             spec: self.clone(),
             earth: None,
@@ -143,6 +160,7 @@ impl HeadingMagneticSpec {
             undisturbed_s: 0.0,
             rejected_s: 0.0,
             since_update_s: 0.0,
+            since_reading_s: 0.0,
             sequence: EpochSequence::default(),
             large_innovation_s: 0.0,
             learning: None,
@@ -182,6 +200,17 @@ impl FieldShape {
     }
 }
 
+/// What the disturbance logic decides for one reading.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Verdict {
+    /// An accepted field.
+    Use,
+    /// A disturbed field after a long rejection, used with R × `disturbed_r_factor`.
+    Reduced,
+    /// Not used.
+    Reject,
+}
+
 /// What the disturbance logic did during a run.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct DisturbanceCounts {
@@ -193,11 +222,14 @@ pub struct DisturbanceCounts {
     pub recoveries: u64,
     /// Readings skipped for an innovation above `max_innovation_rad`.
     pub large_innovations: u64,
+    /// Disturbed readings used with R × `disturbed_r_factor` (also counted in `rejected`).
+    pub reduced: u64,
 }
 
 /// The update built from a [`HeadingMagneticSpec`].
 #[derive(Debug, Clone)]
 pub struct HeadingMagnetic {
+    consider: u64,
     attitude: AttitudeSlot,
     spec: HeadingMagneticSpec,
     /// The Earth vector of the detector (heading reference), nav frame.
@@ -209,6 +241,9 @@ pub struct HeadingMagnetic {
     undisturbed_s: f64,
     rejected_s: f64,
     since_update_s: f64,
+    /// Time since the previous magnetometer reading: the step of the disturbance logic's
+    /// timers (readings may be slower than the epochs).
+    since_reading_s: f64,
     sequence: EpochSequence,
     /// How long the innovations of accepted fields have stayed above `max_innovation_rad`.
     large_innovation_s: f64,
@@ -248,15 +283,19 @@ impl HeadingMagnetic {
             self.reference = Some(FieldShape { norm_ut: *norm_sum / k, dip_rad: *dip_sum / k });
             self.learning = None;
             self.undisturbed_s = self.spec.min_undisturbed_s;
+            if self.spec.disturbed_r_factor > 0.0 {
+                self.rejected_s = self.spec.max_rejection_s;
+            }
         }
         true
     }
 
     /// Runs the disturbance logic on one reading of shape `now`, `dt_s` after the previous
-    /// epoch; returns whether the reading is accepted.
-    fn accept(&mut self, now: FieldShape, dt_s: f64, rate_rad_s: f64) -> bool {
+    /// reading; returns what to do with it.
+    fn accept(&mut self, now: FieldShape, dt_s: f64, rate_rad_s: f64) -> Verdict {
         let s = &self.spec;
-        let Some(reference) = self.reference else { return false };
+        let Some(reference) = self.reference else { return Verdict::Reject };
+        let reduced = s.disturbed_r_factor > 0.0;
         let (n_tol, d_tol) = (s.norm_tolerance, s.dip_tolerance_rad);
         // a candidate new field: a rejected field of consistent shape while the sensor turns
         if now.matches(&reference, n_tol, d_tol) {
@@ -291,7 +330,8 @@ impl HeadingMagnetic {
             ok = now.matches(&c, n_tol, d_tol);
             self.undisturbed_s = s.min_undisturbed_s;
         }
-        if !ok && s.max_rejection_s > 0.0 && self.rejected_s + dt_s >= s.max_rejection_s {
+        if !ok && !reduced && s.max_rejection_s > 0.0 && self.rejected_s + dt_s >= s.max_rejection_s
+        {
             self.reference = Some(now);
             self.counts.recoveries += 1;
             ok = true;
@@ -299,7 +339,7 @@ impl HeadingMagnetic {
         }
         if ok {
             self.undisturbed_s += dt_s;
-            self.rejected_s = 0.0;
+            self.rejected_s = if reduced { (self.rejected_s - 2.0 * dt_s).max(0.0) } else { 0.0 };
             if s.reference_tau_s > 0.0
                 && let Some(r) = self.reference.as_mut()
             {
@@ -310,15 +350,23 @@ impl HeadingMagnetic {
         } else {
             self.counts.rejected += 1;
             self.undisturbed_s = 0.0;
+            if reduced && self.rejected_s >= s.max_rejection_s {
+                self.counts.reduced += 1;
+                return Verdict::Reduced;
+            }
             self.rejected_s += dt_s;
         }
-        ok && self.undisturbed_s >= s.min_undisturbed_s
+        if ok && self.undisturbed_s >= s.min_undisturbed_s { Verdict::Use } else { Verdict::Reject }
     }
 }
 
 impl MeasurementModel<Epoch> for HeadingMagnetic {
     fn name(&self) -> &str {
         "heading_magnetic"
+    }
+
+    fn consider_mask(&self) -> u64 {
+        self.consider
     }
 
     fn dim(&self) -> usize {
@@ -332,6 +380,7 @@ impl MeasurementModel<Epoch> for HeadingMagnetic {
             ("new_fields", c.new_fields),
             ("recoveries", c.recoveries),
             ("large_innovations", c.large_innovations),
+            ("reduced", c.reduced),
         ]
     }
 
@@ -348,8 +397,9 @@ impl MeasurementModel<Epoch> for HeadingMagnetic {
         r: &mut MatWriter<'_>,
     ) -> Result<bool, ModelError> {
         let consecutive = self.sequence.follows(ctx.index);
-        let dt_s = if consecutive { ctx.dt_s } else { 0.0 };
-        self.since_update_s += dt_s;
+        let dt_epoch_s = if consecutive { ctx.dt_s } else { 0.0 };
+        self.since_update_s += dt_epoch_s;
+        self.since_reading_s += dt_epoch_s;
         if ctx.mag.earth_reference
             && let Some(m) = ctx.mag.reference_nav
             && self.earth.is_none()
@@ -364,12 +414,14 @@ impl MeasurementModel<Epoch> for HeadingMagnetic {
         let (Some(earth), Some(y_m)) = (self.earth, ctx.sample.mag_b_ut) else {
             return Ok(false);
         };
+        let dt_s = std::mem::replace(&mut self.since_reading_s, 0.0);
         let q = self.attitude.quat(x);
         let m_n = h2(&q) * y_m;
         let Some(now) = FieldShape::of(&m_n) else { return Ok(false) };
         let rate = ctx.sample.gyro_b.map_or(0.0, |g| g.norm());
         let learning = self.learn(now, dt_s);
-        if !learning && !self.accept(now, dt_s, rate) {
+        let verdict = if learning { Verdict::Use } else { self.accept(now, dt_s, rate) };
+        if verdict == Verdict::Reject {
             // R = σ²/Δt_u credits only time in which readings could have been used
             self.since_update_s = 0.0;
             return Ok(false);
@@ -406,7 +458,9 @@ impl MeasurementModel<Epoch> for HeadingMagnetic {
         let sd = self.spec.sigma_density_rad_sqrt_s;
         let w_ref = self.spec.rate_inflation_rad_s;
         let rate_factor = if w_ref > 0.0 { 1.0 + (rate / w_ref).powi(2) } else { 1.0 };
-        r.set(0, 0, sd * sd / dt_u * self.spec.r_inflation * rate_factor);
+        let disturbed =
+            if verdict == Verdict::Reduced { self.spec.disturbed_r_factor } else { 1.0 };
+        r.set(0, 0, sd * sd / dt_u * self.spec.r_inflation * rate_factor * disturbed);
         Ok(true)
     }
 }

@@ -17,7 +17,9 @@
 //!
 //! σ_d is a noise *density*, so the correction's time constant does not change with the
 //! sample rate or the update interval. f̄_b carries no accelerometer-bias columns (b̂_a enters
-//! f̄_b through the filter; it is not made observable by this update).
+//! f̄_b through the filter; it is not made observable by this update). I is propagated with the
+//! bias-corrected gyro, so f̄_b's error is correlated with the gyro-bias estimate: name the
+//! bias block in `consider` to keep this update from fitting it (Schmidt–Kalman).
 
 use magyq_ekf::{MatWriter, MeasurementModel, ModelError, StateLayout};
 use magyq_geometry::{Quat, h2, identity, quat_mul};
@@ -27,7 +29,8 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use crate::common::{
-    AttitudeSlot, EpochSequence, blocks, check_common, optional_vector, require_attitude, vec3_at,
+    AttitudeSlot, EpochSequence, blocks, check_common, consider_mask, optional_vector,
+    require_attitude, vec3_at,
 };
 use crate::lowpass::Lowpass3;
 use crate::spec::{BoxedMeasurement, MeasurementModelSpec};
@@ -57,6 +60,10 @@ pub struct InertialGravitySpec {
     pub chi2_gate: Option<f64>,
     /// Factor on R. Default 1.0.
     pub r_inflation: f64,
+    /// State blocks this update must not correct (Schmidt–Kalman consider states), e.g.
+    /// `["gyro_bias"]`. Default none.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub consider: Vec<String>,
 }
 
 impl Default for InertialGravitySpec {
@@ -69,6 +76,7 @@ impl Default for InertialGravitySpec {
             max_norm_deviation_m_s2: 0.0,
             chi2_gate: None,
             r_inflation: 1.0,
+            consider: Vec::new(),
         }
     }
 }
@@ -87,6 +95,7 @@ impl InertialGravitySpec {
         non_negative(path, "max_norm_deviation_m_s2", self.max_norm_deviation_m_s2)?;
         check_common(path, self.chi2_gate, self.r_inflation)?;
         Ok(InertialGravity {
+            consider: consider_mask(layout, path, &self.consider)?,
             attitude: require_attitude(layout, path)?,
             accel_bias: optional_vector(layout, path, blocks::ACCEL_BIAS, 3)?.map(|(xo, _)| xo),
             spec: self.clone(),
@@ -111,6 +120,7 @@ impl MeasurementModelSpec for InertialGravitySpec {
 /// The update built from an [`InertialGravitySpec`]; holds the strapdown frame and the filter.
 #[derive(Debug, Clone)]
 pub struct InertialGravity {
+    consider: u64,
     attitude: AttitudeSlot,
     accel_bias: Option<usize>,
     spec: InertialGravitySpec,
@@ -170,6 +180,10 @@ impl InertialGravity {
 impl MeasurementModel<Epoch> for InertialGravity {
     fn name(&self) -> &str {
         "inertial_gravity"
+    }
+
+    fn consider_mask(&self) -> u64 {
+        self.consider
     }
 
     fn dim(&self) -> usize {

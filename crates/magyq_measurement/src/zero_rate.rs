@@ -114,6 +114,11 @@ pub struct RestDetector {
     max_rate: f64,
     min_rest_s: f64,
     rest_s: f64,
+    /// Whether the latest accelerometer reading was still, and how long ago it came: an
+    /// accelerometer slower than the epochs holds its verdict for up to `tau_s`.
+    acc_still: bool,
+    since_acc_s: f64,
+    hold_s: f64,
     sequence: EpochSequence,
 }
 
@@ -127,27 +132,38 @@ impl RestDetector {
             max_rate: spec.max_rate_rad_s,
             min_rest_s: spec.min_rest_s,
             rest_s: 0.0,
+            acc_still: false,
+            since_acc_s: 0.0,
+            hold_s: spec.tau_s,
             sequence: EpochSequence::default(),
         }
     }
 
-    /// Pushes one epoch; returns the low-passed rate when at rest. A skipped epoch or a missing
-    /// gyro or accelerometer reading ends the rest period.
+    /// Pushes one epoch; returns the low-passed rate when at rest. A skipped epoch, a missing
+    /// gyro reading, or no accelerometer reading for longer than `tau_s` ends the rest period.
     pub fn push(&mut self, ctx: &Epoch) -> Option<Vector3<f64>> {
         let consecutive = self.sequence.follows(ctx.index);
-        let (Some(g), Some(a)) = (ctx.sample.gyro_b, ctx.sample.acc_b) else {
-            self.rest_s = 0.0;
-            return None;
-        };
         if !consecutive {
             self.gyro_lp.reset();
             self.acc_lp.reset();
             self.rest_s = 0.0;
+            self.acc_still = false;
+            self.since_acc_s = 0.0;
         }
+        self.since_acc_s += ctx.dt_s;
+        if let Some(a) = ctx.sample.acc_b {
+            let a_lp = self.acc_lp.push(&a, self.since_acc_s);
+            self.acc_still = (a - a_lp).norm() <= self.max_acc_dev;
+            self.since_acc_s = 0.0;
+        }
+        let Some(g) = ctx.sample.gyro_b else {
+            self.rest_s = 0.0;
+            return None;
+        };
         let g_lp = self.gyro_lp.push(&g, ctx.dt_s);
-        let a_lp = self.acc_lp.push(&a, ctx.dt_s);
         let still = (g - g_lp).norm() <= self.max_gyro_dev
-            && (a - a_lp).norm() <= self.max_acc_dev
+            && self.acc_still
+            && self.since_acc_s <= self.hold_s
             && g_lp.norm() <= self.max_rate;
         self.rest_s = if still { self.rest_s + ctx.dt_s } else { 0.0 };
         (still && self.rest_s >= self.min_rest_s).then_some(g_lp)

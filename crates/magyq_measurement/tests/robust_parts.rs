@@ -754,6 +754,67 @@ fn heading_magnetic_recovers_after_max_rejection_s() {
     assert!((norm / disturbed.norm() - 1.0).abs() < 1e-6, "reference norm {norm}");
 }
 
+/// Regression (found on the tyrex phones, fixed): the disturbance timers counted epochs with
+/// a reading, so with the magnetometer at half the epoch rate every time (learning, rejection,
+/// recovery) took twice as long. Readings every other epoch: the recovery comes after 3 s of
+/// time, not after 3 s worth of readings.
+#[test]
+fn heading_magnetic_timers_run_in_time_when_readings_are_slower_than_epochs() {
+    let spec = HeadingMagneticSpec { max_rejection_s: 3.0, ..Default::default() };
+    let mut r = HeadingRun::new(spec);
+    let mut used = 0;
+    for k in 0..(5 * HZ + 2) {
+        let (mut e, x) = r.epoch(&q_body(), 0.0, m_earth(), 0.0);
+        if k % 2 == 1 {
+            e.sample.mag_b_ut = None;
+        }
+        used += usize::from(capture(&mut r.model, &r.layout, &x, &e).is_some());
+    }
+    assert!(r.model.reference().is_some(), "learned within 5 s of time");
+    assert!(used >= 5 * HZ / 2, "readings used while learning: {used}");
+    let disturbed = m_earth() * 1.3;
+    let mut recovered = None;
+    for k in 0..(8 * HZ) {
+        let (mut e, x) = r.epoch(&q_body(), 0.0, disturbed, 0.0);
+        if k % 2 == 1 {
+            e.sample.mag_b_ut = None;
+        }
+        if capture(&mut r.model, &r.layout, &x, &e).is_some() {
+            recovered = Some(k);
+            break;
+        }
+    }
+    let k = recovered.expect("recovers");
+    assert!((3 * HZ - 2..=3 * HZ).contains(&k), "recovery at epoch {k}, expected ≈ {}", 3 * HZ);
+    assert_eq!(r.counter("recoveries"), 1);
+}
+
+/// `disturbed_r_factor`: right after learning the rejection count is full, so a disturbed
+/// field is used at once with R × factor (counted in `reduced` and `rejected`), never as the
+/// new reference; after the field has been accepted for max_rejection_s / 2 the count is
+/// empty and a disturbance is rejected again until it lasts max_rejection_s.
+#[test]
+fn heading_magnetic_disturbed_r_factor_uses_long_disturbances_with_a_larger_r() {
+    let spec =
+        HeadingMagneticSpec { max_rejection_s: 2.0, disturbed_r_factor: 4.0, ..Default::default() };
+    let sd2 = spec.sigma_density_rad_sqrt_s.powi(2);
+    let mut r = HeadingRun::new(spec);
+    r.learn();
+    let disturbed = m_earth() * 1.3;
+    let c = r.step(&q_body(), 0.0, disturbed, 0.0).expect("used at once after learning");
+    assert!((c.r[(0, 0)] / (4.0 * sd2 / DT) - 1.0).abs() < 1e-9, "R × 4: {:e}", c.r[(0, 0)]);
+    assert_eq!((r.counter("reduced"), r.counter("rejected")), (1, 1));
+    let norm = r.model.reference().unwrap().norm_ut;
+    assert!((norm - m_earth().norm()).abs() < 1e-9, "the reference stays: {norm}");
+    // 1 s accepted (used after min_undisturbed_s = 0.5 s) empties the 2 s count (−2Δt per
+    // reading) ...
+    assert_eq!(r.still(HZ, m_earth()), HZ / 2 + 1);
+    // ... so the next disturbance is rejected for 2 s, then used with R × 4
+    let first = (1..=(3 * HZ)).find(|_| r.step(&q_body(), 0.0, disturbed, 0.0).is_some());
+    assert_eq!(first, Some(2 * HZ + 1), "used after max_rejection_s");
+    assert_eq!(r.counter("recoveries"), 0, "no recovery to the disturbed field");
+}
+
 /// Regression (found as a suspected bug, fixed). R = σ_d²/Δt_u where Δt_u includes the time the readings were rejected as
 /// disturbed: the first update after a 3 s disturbance has R = σ_d²/3.5 s, the weight of 448
 /// readings, from a single reading 0.5 s after the disturbance. (Readings skipped for a large
@@ -883,6 +944,37 @@ fn zero_rate_at_rest_measures_the_gyro_bias() {
     }
 }
 
+/// Regression (found on the iPhone 4S, accelerometer at 90 Hz on a 100 Hz grid): an epoch
+/// without an accelerometer reading ended the rest period, so a slower accelerometer never
+/// rested. Now the last reading's verdict holds for up to `tau_s`: with the accelerometer in two
+/// epochs of three, rest is found after `min_rest_s` as at full rate; without any accelerometer
+/// reading for longer than `tau_s` it is not.
+#[test]
+fn zero_rate_rests_with_an_accelerometer_slower_than_the_epochs() {
+    let l = layout(AttitudeParam::RotationError);
+    let x = state(AttitudeParam::RotationError, &q_body());
+    let mut m = zero_rate(&l);
+    let first = (0..(3 * HZ as u64)).find(|&k| {
+        let (g, a) = at_rest(k);
+        let mut e = imu_epoch(k, g, a);
+        if k % 3 == 2 {
+            e.sample.acc_b = None;
+        }
+        capture(&mut m, &l, &x, &e).is_some()
+    });
+    assert_eq!(first, Some(192), "first update after min_rest_s");
+    let mut m = zero_rate(&l);
+    let used = (0..(3 * HZ as u64)).filter(|&k| {
+        let (g, a) = at_rest(k);
+        let mut e = imu_epoch(k, g, a);
+        if k > 10 {
+            e.sample.acc_b = None;
+        }
+        capture(&mut m, &l, &x, &e).is_some()
+    });
+    assert_eq!(used.count(), 0, "no accelerometer for 3 s: no rest");
+}
+
 /// A steady turn of 5°/s (constant readings: only the rate test can tell) is not rest.
 #[test]
 fn zero_rate_a_steady_turn_is_not_rest() {
@@ -985,6 +1077,29 @@ fn the_three_kinds_parse_and_build_with_defaults_and_reject_misspelled_keys() {
         assert_eq!(model.name(), kind);
         let bad = format!("kind = \"{kind}\"\ntau = 1.0");
         assert!(toml::from_str::<Box<dyn MeasurementModelSpec>>(&bad).is_err(), "{bad}");
+    }
+}
+
+/// `consider`: the named blocks' error-state components become the model's consider mask;
+/// an unknown block or the attitude block fails at `…consider`.
+#[test]
+fn consider_names_state_blocks() {
+    let l = layout(AttitudeParam::RotationError);
+    for kind in ["inertial_gravity", "heading_magnetic"] {
+        let spec: Box<dyn MeasurementModelSpec> =
+            toml::from_str(&format!("kind = \"{kind}\"\nconsider = [\"gyro_bias\"]")).unwrap();
+        let model = spec.build(&root(), &l).unwrap();
+        assert_eq!(model.consider_mask(), 0b111_000, "{kind}");
+        let spec: Box<dyn MeasurementModelSpec> =
+            toml::from_str(&format!("kind = \"{kind}\"")).unwrap();
+        assert_eq!(spec.build(&root(), &l).unwrap().consider_mask(), 0, "{kind}");
+        for (block, says) in
+            [("accel_bias", "no state block `accel_bias`"), ("attitude", "attitude")]
+        {
+            let e = build_err(&format!("kind = \"{kind}\"\nconsider = [\"{block}\"]"), &l);
+            assert_eq!(e.path.as_str(), "filter.updates[1].consider", "{e}");
+            assert!(e.reason.contains(says), "{e}");
+        }
     }
 }
 

@@ -1,0 +1,173 @@
+//! Schmidt–Kalman consider states (`MeasurementModel::consider_mask`): the engine's update
+//! against the dense Joseph form with the consider rows of the gain set to zero, for the
+//! small-block kernel (m ≤ 3), the scalar-row path (m = 4, non-diagonal R) and a 14-state
+//! layout; refused by stacked updates.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: failing loudly is the point
+
+use magyq_ekf::{
+    BlockKind, Ekf, MatWriter, MeasurementModel, ModelError, StateLayout, UpdateReport,
+};
+use nalgebra::{DMatrix, DVector};
+
+struct Lcg(u64);
+
+impl Lcg {
+    fn sym(&mut self) -> f64 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        2.0 * ((self.0 >> 11) as f64) / ((1u64 << 53) as f64) - 1.0
+    }
+    fn mat(&mut self, r: usize, c: usize) -> DMatrix<f64> {
+        DMatrix::from_fn(r, c, |_, _| self.sym())
+    }
+    fn spd(&mut self, n: usize) -> DMatrix<f64> {
+        let l = self.mat(n, n);
+        &l * l.transpose() + DMatrix::identity(n, n) * 0.1
+    }
+}
+
+/// z = H x + v with a consider mask.
+struct Linear {
+    h: DMatrix<f64>,
+    r: DMatrix<f64>,
+    z: DVector<f64>,
+    mask: u64,
+}
+
+impl MeasurementModel<()> for Linear {
+    fn name(&self) -> &str {
+        "linear"
+    }
+    fn dim(&self) -> usize {
+        self.h.nrows()
+    }
+    fn consider_mask(&self) -> u64 {
+        self.mask
+    }
+    fn measure(
+        &mut self,
+        _: &(),
+        x: &[f64],
+        y: &mut [f64],
+        h: &mut MatWriter<'_>,
+        r: &mut MatWriter<'_>,
+    ) -> Result<bool, ModelError> {
+        let hx = &self.h * DVector::from_column_slice(x);
+        for i in 0..self.h.nrows() {
+            y[i] = self.z[i] - hx[i];
+            for j in 0..self.h.ncols() {
+                h.set(i, j, self.h[(i, j)]);
+            }
+            for j in 0..self.h.nrows() {
+                r.set(i, j, self.r[(i, j)]);
+            }
+        }
+        Ok(true)
+    }
+}
+
+fn layout(blocks: &[usize]) -> StateLayout {
+    let mut l = StateLayout::new();
+    for (i, &n) in blocks.iter().enumerate() {
+        l = l.with_block(&format!("b{i}"), BlockKind::Vector, n).unwrap();
+    }
+    l
+}
+
+/// One update with `mask` on a random prior; returns (engine x, engine P, dense x, dense P).
+fn case(blocks: &[usize], m: usize, diagonal_r: bool, mask: u64, seed: u64) {
+    let mut rng = Lcg(seed);
+    let layout = layout(blocks);
+    let n = layout.dx_dim();
+    let p0 = rng.spd(n);
+    let x0 = DVector::from_fn(n, |_, _| rng.sym());
+    let h = rng.mat(m, n);
+    let r = if diagonal_r {
+        DMatrix::from_diagonal(&DVector::from_fn(m, |_, _| 0.2 + rng.sym().abs()))
+    } else {
+        rng.spd(m)
+    };
+    let z = DVector::from_fn(m, |_, _| rng.sym());
+
+    let mut ekf = Ekf::new(layout, m);
+    ekf.x_mut().copy_from_slice(x0.as_slice());
+    for i in 0..n {
+        for j in 0..=i {
+            ekf.set_p_entry(i, j, p0[(i, j)]);
+        }
+    }
+    let mut model = Linear { h: h.clone(), r: r.clone(), z: z.clone(), mask };
+    ekf.update(&mut model, &()).unwrap();
+
+    // Dense Schmidt–Kalman: optimal gain, consider rows zeroed, Joseph form.
+    let s = &h * &p0 * h.transpose() + &r;
+    let mut k = &p0 * h.transpose() * s.try_inverse().unwrap();
+    for i in (0..n).filter(|&i| mask & (1 << i) != 0) {
+        k.row_mut(i).fill(0.0);
+    }
+    let x1 = &x0 + &k * (&z - &h * &x0);
+    let ikh = DMatrix::identity(n, n) - &k * &h;
+    let p1 = &ikh * &p0 * ikh.transpose() + &k * &r * k.transpose();
+
+    for i in 0..n {
+        assert!((ekf.x()[i] - x1[i]).abs() < 1e-10, "x[{i}]: {} vs {}", ekf.x()[i], x1[i]);
+        if mask & (1 << i) != 0 {
+            assert_eq!(ekf.x()[i], x0[i], "consider state {i} changed");
+        }
+        for j in 0..n {
+            let tol = 1e-10 * (1.0 + p1[(i, j)].abs());
+            assert!(
+                (ekf.p(i, j) - p1[(i, j)]).abs() < tol,
+                "P({i},{j}): {} vs {}",
+                ekf.p(i, j),
+                p1[(i, j)]
+            );
+            if mask & (1 << i) != 0 && mask & (1 << j) != 0 {
+                assert_eq!(ekf.p(i, j), p0[(i, j)], "consider block P({i},{j}) changed");
+            }
+        }
+    }
+}
+
+#[test]
+fn small_block_kernel_matches_dense_schmidt_update() {
+    for seed in 1..20 {
+        case(&[3, 3], 3, true, 0b111000, seed);
+        case(&[3, 3, 2], 1, true, 0b11000, seed);
+        case(&[3, 3], 2, false, 0b000110, seed);
+    }
+}
+
+#[test]
+fn scalar_rows_and_large_layouts_match_dense_schmidt_update() {
+    for seed in 1..20 {
+        case(&[3, 3], 4, false, 0b111000, seed);
+        case(&[4, 3, 3, 4], 3, true, 0b11_1111_0000_0000, seed);
+        case(&[4, 3, 3, 4], 5, false, 0b111_0000, seed);
+    }
+}
+
+#[test]
+fn empty_mask_is_the_optimal_update() {
+    case(&[3, 3], 3, true, 0, 7);
+}
+
+#[test]
+fn stacked_updates_refuse_consider_states() {
+    let mut ekf = Ekf::with_capacity(layout(&[3, 3]), 3, 6);
+    ekf.set_p_diagonal(0, &[1.0; 6]);
+    let h = DMatrix::from_fn(3, 6, |i, j| if i == j { 1.0 } else { 0.0 });
+    let mut models = vec![
+        Box::new(Linear {
+            h: h.clone(),
+            r: DMatrix::identity(3, 3),
+            z: DVector::zeros(3),
+            mask: 0,
+        }),
+        Box::new(Linear { h, r: DMatrix::identity(3, 3), z: DVector::zeros(3), mask: 0b111000 }),
+    ];
+    let mut reports = vec![UpdateReport::not_applicable(0); 2];
+    let before = ekf.x().to_vec();
+    let err = ekf.update_stacked(&mut models, &(), &mut reports).unwrap_err();
+    assert!(err.to_string().contains("consider states need sequential updates"), "{err}");
+    assert_eq!(ekf.x(), &before[..]);
+}
