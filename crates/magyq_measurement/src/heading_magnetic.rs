@@ -72,6 +72,10 @@ pub struct HeadingMagneticSpec {
     /// that a reference learned in a disturbed place never locks the heading out (the policy of
     /// Laidig & Seel 2023's magnetic rejection, their factor 2 on the gain ≈ 4 on R). Default 0.
     pub disturbed_r_factor: f64,
+    /// Time constant of a first-order low-pass on the readings' norm and dip before the
+    /// disturbance tests, s (0: none). Smooths the flicker of a noisy or lagging reading
+    /// across a tolerance (VQF filters them with 0.05 s). Default 0.
+    pub shape_tau_s: f64,
     /// Time constant with which an accepted field's norm and dip pull the reference, s (0:
     /// fixed reference). Tracks the slow changes of a building's field. Default 20.
     pub reference_tau_s: f64,
@@ -112,6 +116,7 @@ impl Default for HeadingMagneticSpec {
             new_field_min_rate_rad_s: 20f64.to_radians(),
             max_rejection_s: 60.0,
             disturbed_r_factor: 0.0,
+            shape_tau_s: 0.0,
             reference_tau_s: 20.0,
             min_horizontal: 0.05,
             rate_inflation_rad_s: 0.0,
@@ -141,6 +146,7 @@ impl HeadingMagneticSpec {
         non_negative(path, "new_field_min_rate_rad_s", self.new_field_min_rate_rad_s)?;
         non_negative(path, "max_rejection_s", self.max_rejection_s)?;
         non_negative(path, "disturbed_r_factor", self.disturbed_r_factor)?;
+        non_negative(path, "shape_tau_s", self.shape_tau_s)?;
         non_negative(path, "rate_inflation_rad_s", self.rate_inflation_rad_s)?;
         non_negative(path, "reference_tau_s", self.reference_tau_s)?;
         non_negative(path, "max_innovation_rad", self.max_innovation_rad)?;
@@ -161,6 +167,7 @@ impl HeadingMagneticSpec {
             rejected_s: 0.0,
             since_update_s: 0.0,
             since_reading_s: 0.0,
+            shape: None,
             sequence: EpochSequence::default(),
             large_innovation_s: 0.0,
             learning: None,
@@ -244,6 +251,8 @@ pub struct HeadingMagnetic {
     /// Time since the previous magnetometer reading: the step of the disturbance logic's
     /// timers (readings may be slower than the epochs).
     since_reading_s: f64,
+    /// The low-passed norm and dip of the readings (`shape_tau_s`).
+    shape: Option<FieldShape>,
     sequence: EpochSequence,
     /// How long the innovations of accepted fields have stayed above `max_innovation_rad`.
     large_innovation_s: f64,
@@ -268,6 +277,23 @@ impl HeadingMagnetic {
     /// The current reference norm and dip, once known.
     pub fn reference(&self) -> Option<FieldShape> {
         self.reference
+    }
+
+    /// The reading's shape low-passed with `shape_tau_s` (restarted after a skipped epoch).
+    fn smoothed(&mut self, raw: FieldShape, dt_s: f64) -> FieldShape {
+        let tau = self.spec.shape_tau_s;
+        let out = match self.shape {
+            Some(prev) if tau > 0.0 && dt_s > 0.0 => {
+                let a = 1.0 - (-dt_s / tau).exp();
+                FieldShape {
+                    norm_ut: prev.norm_ut + a * (raw.norm_ut - prev.norm_ut),
+                    dip_rad: prev.dip_rad + a * (raw.dip_rad - prev.dip_rad),
+                }
+            }
+            _ => raw,
+        };
+        self.shape = Some(out);
+        out
     }
 
     /// While learning the reference: adds `now` to the means and returns true; at the end of
@@ -417,7 +443,8 @@ impl MeasurementModel<Epoch> for HeadingMagnetic {
         let dt_s = std::mem::replace(&mut self.since_reading_s, 0.0);
         let q = self.attitude.quat(x);
         let m_n = h2(&q) * y_m;
-        let Some(now) = FieldShape::of(&m_n) else { return Ok(false) };
+        let Some(raw) = FieldShape::of(&m_n) else { return Ok(false) };
+        let now = self.smoothed(raw, dt_s);
         let rate = ctx.sample.gyro_b.map_or(0.0, |g| g.norm());
         let learning = self.learn(now, dt_s);
         let verdict = if learning { Verdict::Use } else { self.accept(now, dt_s, rate) };

@@ -789,6 +789,29 @@ fn heading_magnetic_timers_run_in_time_when_readings_are_slower_than_epochs() {
     assert_eq!(r.counter("recoveries"), 1);
 }
 
+/// `shape_tau_s`: a field whose norm flickers across the tolerance at every reading (1.0 and
+/// 1.16 × the reference, mean 1.08) is rejected at every other reading without the low-pass,
+/// so `min_undisturbed_s` is never reached and only the first reading after learning is used;
+/// with τ = 0.2 s its low-passed norm stays ≈ 8 % off and nearly every reading is used.
+#[test]
+fn heading_magnetic_shape_low_pass_smooths_a_flickering_norm() {
+    for (tau, expect_used) in [(0.0, false), (0.2, true)] {
+        let mut r = HeadingRun::new(HeadingMagneticSpec { shape_tau_s: tau, ..Default::default() });
+        r.learn();
+        let used = (0..(2 * HZ))
+            .filter(|k| {
+                let f = if k % 2 == 0 { 1.0 } else { 1.16 };
+                r.step(&q_body(), 0.0, m_earth() * f, 0.0).is_some()
+            })
+            .count();
+        if expect_used {
+            assert!(used >= 2 * HZ - HZ / 2, "τ = {tau}: {used} of {} used", 2 * HZ);
+        } else {
+            assert!(used <= 1, "τ = {tau}: {used} used (only the first, right after learning)");
+        }
+    }
+}
+
 /// `disturbed_r_factor`: right after learning the rejection count is full, so a disturbed
 /// field is used at once with R × factor (counted in `reduced` and `rejected`), never as the
 /// new reference; after the field has been accepted for max_rejection_s / 2 the count is
