@@ -80,6 +80,18 @@ fn validate_accepts_shipped_configs_and_names_a_misspelled_key() {
 }
 
 #[test]
+fn a_size_key_out_of_bounds_is_a_config_error_not_an_allocation() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let bad = dir.path().join("huge.toml");
+    let text = "name = \"x\"\n[filter]\nkind = \"gyint\"\n[filter.init.rest]\nmax_rate_hz = 1e12\n";
+    std::fs::write(&bad, text).expect("write");
+    let out = magyq().arg("validate").arg(&bad).assert().code(2).get_output().clone();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("filter.init.rest.max_rate_hz") && err.contains("huge.toml"), "{err}");
+    assert_eq!(err.lines().count(), 1, "one line: {err}");
+}
+
+#[test]
 fn a_failed_run_leaves_an_existing_output_untouched() {
     let dir = tempfile::tempdir().expect("tempdir");
     let out = dir.path().join("out.csv");

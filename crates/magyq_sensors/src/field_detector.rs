@@ -7,11 +7,8 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use crate::detector::{Detector, DetectorInput, DetectorSpec};
-use crate::norm_period::{NormPeriod, PeriodEvent};
+use crate::norm_period::{NormPeriod, PeriodEvent, window_capacity};
 use crate::{FieldState, StaticWindow};
-
-/// Largest ring buffer a spec may ask for (`window_s · max_rate_hz`), samples.
-const MAX_RING: f64 = 10_000_000.0;
 
 /// Where the Earth field vector of the "first case" (paper §6.1) comes from.
 ///
@@ -177,13 +174,7 @@ impl FieldDetector {
         positive(path, "gamma2", c.gamma2)?;
         positive(path, "max_rate_hz", c.max_rate_hz)?;
         non_negative(path, "earth_norm_tolerance", c.earth_norm_tolerance)?;
-        let ring = (c.window_s * c.max_rate_hz).ceil() + 2.0;
-        if ring > MAX_RING {
-            return Err(SpecError::new(
-                path.key("max_rate_hz"),
-                format!("window_s · max_rate_hz = {ring} samples exceeds the limit {MAX_RING}"),
-            ));
-        }
+        let ring = window_capacity(path, c.window_s, c.max_rate_hz)?;
         let earth = match c.earth_reference {
             EarthReference::Fixed(v) => {
                 let v = Vector3::from(v);
@@ -197,7 +188,7 @@ impl FieldDetector {
         };
         Ok(Self {
             field,
-            period: NormPeriod::new(c.window_s, ring as usize, c.gamma1, c.gamma2),
+            period: NormPeriod::new(c.window_s, ring, c.gamma1, c.gamma2),
             tolerance: c.earth_norm_tolerance,
             source: c.earth_reference,
             earth,

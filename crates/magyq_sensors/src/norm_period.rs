@@ -1,6 +1,30 @@
 //! The period state machine of the quasi-static field test on a norm (paper §5, Eqs 33–34).
 
+use magyq_spec::{KeyPath, SpecError};
 use nalgebra::Vector3;
+
+/// Largest window a spec may size (`window_s · max_rate_hz`), samples (≈ 40 MB per ring).
+pub const MAX_WINDOW_SAMPLES: f64 = 1_000_000.0;
+
+/// The ring size for `window_s` at up to `max_rate_hz` (both already checked positive); too
+/// large a product is an error at `path.max_rate_hz` naming both keys, not an allocation.
+pub fn window_capacity(
+    path: &KeyPath,
+    window_s: f64,
+    max_rate_hz: f64,
+) -> Result<usize, SpecError> {
+    let ring = (window_s * max_rate_hz).ceil() + 2.0;
+    if ring.is_finite() && ring <= MAX_WINDOW_SAMPLES {
+        return Ok(ring as usize);
+    }
+    Err(SpecError::new(
+        path.key("max_rate_hz"),
+        format!(
+            "window_s · max_rate_hz = {window_s} s · {max_rate_hz} Hz needs a buffer of {ring:e} \
+             samples, more than the limit {MAX_WINDOW_SAMPLES:e}; lower max_rate_hz or window_s"
+        ),
+    ))
+}
 
 /// What happened to the period at one sample.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

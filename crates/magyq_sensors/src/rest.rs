@@ -4,7 +4,7 @@ use magyq_spec::{KeyPath, SpecError, non_negative, positive};
 use serde::{Deserialize, Serialize};
 
 use crate::detector::{Detector, DetectorInput, DetectorSpec};
-use crate::norm_period::NormPeriod;
+use crate::norm_period::{NormPeriod, window_capacity};
 use crate::{FieldState, ImuSample};
 
 /// Spec of the rest detector (`kind = "rest"`): all three conditions over `window_s`.
@@ -27,7 +27,8 @@ pub struct RestSpec {
     pub mag_gamma1_ut: f64,
     /// γ2 of Eq 34 on ‖y_m‖, µT. Default 5.0 (≈ 5 σ).
     pub mag_gamma2_ut: f64,
-    /// Highest sample rate the window must hold, Hz (sizes the ring buffer). Default 2000.
+    /// Highest sample rate the window must hold, Hz (sizes the ring buffer; `window_s ·
+    /// max_rate_hz` at most 10⁶ samples). Default 2000.
     pub max_rate_hz: f64,
 }
 
@@ -61,7 +62,7 @@ impl RestSpec {
                 "must be > 0 when mag_gamma1_ut > 0 (set both to 0 to disable the magnetometer test)",
             ));
         }
-        let cap = (self.window_s * self.max_rate_hz).ceil() as usize + 2;
+        let cap = window_capacity(path, self.window_s, self.max_rate_hz)?;
         Ok(RestDetector {
             spec: self.clone(),
             acc: NormPeriod::new(self.window_s, cap, self.acc_gamma1_m_s2, self.acc_gamma2_m_s2),
@@ -162,6 +163,17 @@ impl Detector for RestDetector {
 mod tests {
     use super::*;
     use nalgebra::Vector3;
+
+    #[test]
+    fn a_huge_rate_is_a_spec_error_not_an_allocation() {
+        let path = KeyPath::new("filter.init.rest");
+        for (window_s, max_rate_hz) in [(0.5, 1e12), (1e9, 2000.0), (0.5, f64::MAX)] {
+            let spec = RestSpec { window_s, max_rate_hz, ..RestSpec::default() };
+            let e = spec.build_rest(&path).err().map(|e| e.to_string()).unwrap_or_default();
+            assert!(e.starts_with("filter.init.rest.max_rate_hz:") && e.contains("window_s"), "{e}");
+        }
+        assert!(RestSpec { max_rate_hz: 100_000.0, ..RestSpec::default() }.build_rest(&path).is_ok());
+    }
 
     fn sample(i: i64, gyro: f64, acc_z: f64) -> ImuSample {
         ImuSample {
