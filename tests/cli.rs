@@ -127,7 +127,8 @@ fn errors_have_exit_codes() {
     magyq().args(["validate", "nope.toml"]).assert().code(2);
     // usage error
     magyq().args(["run", "--bogus"]).assert().code(2);
-    // a 20-row file has no 0.5 s static period with a 30 s timeout... it ends first: ok, all NaN
+    // a 20-row file ends before a 0.5 s static period and the 30 s timeout: never initialised,
+    // a run error, nothing written (tests/cli_input_checks.rs covers every filter)
     let dir = tempfile::tempdir().expect("tempdir");
     let out = dir.path().join("o.csv");
     magyq()
@@ -138,9 +139,8 @@ fn errors_have_exit_codes() {
         .arg("--output")
         .arg(&out)
         .assert()
-        .success();
-    let table = magyq::io::read_estimate_csv(&out).expect("reads");
-    assert_eq!(table.rows.len(), 20);
+        .code(1);
+    assert!(!out.exists());
 }
 
 /// gyint.toml with `extra` appended (an `[input]` table), written to `dir`.

@@ -35,12 +35,13 @@ fn listing(dir: &Path) -> Vec<String> {
     v
 }
 
-/// `magyq run` with gyint, in `cwd`, with the paths as given (relative to `cwd`).
+/// `magyq run` with Madgwick (it starts at the first sample, so the 20-row fixture
+/// initialises), in `cwd`, with the paths as given (relative to `cwd`).
 fn run_in(cwd: &Path, input: &str, output: &str) -> Command {
     let mut cmd = magyq();
     cmd.current_dir(cwd)
         .args(["run", "--config"])
-        .arg(common::config("gyint.toml"))
+        .arg(common::config("madgwick.toml"))
         .args(["--input", input, "--output", output]);
     cmd
 }
@@ -239,7 +240,7 @@ fn a_failed_write_publishes_no_output() {
         .args(["-c", script])
         .arg(&bin)
         .args(["run", "--quiet", "--config"])
-        .arg(common::config("gyint.toml"))
+        .arg(common::config("madgwick.toml"))
         .arg("--input")
         .arg(repo(SMALL))
         .args(["--output", "out.csv", "--plot", "run.svg"])

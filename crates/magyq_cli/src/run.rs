@@ -7,7 +7,7 @@
 use std::path::PathBuf;
 
 use magyq_eval::{RunError, RunReport, run_filter};
-use magyq_filters::{FilterConfig, FilterError};
+use magyq_filters::{Filter, FilterConfig, FilterError, unmet_needs};
 use magyq_io::{
     InputSpec, OutputFormat, OutputHeader, ReaderStats, RecordSource, create_output,
     open_input_with,
@@ -55,6 +55,7 @@ pub(crate) fn run(args: &RunArgs) -> Result<(), CliError> {
     }
     outputs.prepare([&args.config, &args.input])?;
     let mut source = open_input_with(&args.input, &spec).map_err(CliError::run)?;
+    check_sensors(filter.as_ref(), source.as_ref(), &args.input.display().to_string())?;
     let names = filter.diagnostic_names().to_vec();
     let config_toml = cfg.to_toml().ok();
     let input_name = args.input.display().to_string();
@@ -76,6 +77,15 @@ pub(crate) fn run(args: &RunArgs) -> Result<(), CliError> {
     });
     let report = result.map_err(|e| run_error(e, &input_name, &source.stats(), &spec))?;
     let stats = source.stats();
+    // a run that never initialised has no estimate to publish: its staged output is dropped
+    if let Some(why) = filter.why_not_initialised() {
+        let note = sensor_note(&stats, &spec).map_or_else(String::new, |n| format!("; {n}"));
+        return Err(CliError::run(anyhow::anyhow!(
+            "{input_name}: filter {} never initialised over {} samples: {why}{note}",
+            cfg.name,
+            report.rows
+        )));
+    }
     let staged = sink.finish(&summary_pairs(&report, &stats, &source.describe()));
     outputs.add(staged.map_err(CliError::run)?)?;
     if let (Some(path), Some(recorder)) = (args.plot.as_deref(), plot) {
@@ -85,12 +95,35 @@ pub(crate) fn run(args: &RunArgs) -> Result<(), CliError> {
     // the estimates and the plot appear together, or neither does
     outputs.commit()?;
     if !args.quiet {
-        print_summary(args, &cfg.name, format, &report, source.as_ref(), &spec);
+        print_summary(args, &cfg.name, format, &report, source.as_ref());
         if let Some(path) = &args.plot {
             println!("plot: {}", path.display());
         }
     }
     Ok(())
+}
+
+/// Refuses an input whose mapping lacks a sensor the filter needs (before the run).
+fn check_sensors(
+    filter: &dyn Filter,
+    source: &dyn RecordSource,
+    input: &str,
+) -> Result<(), CliError> {
+    let Some(provided) = source.sensors() else { return Ok(()) };
+    let unmet = unmet_needs(filter, provided);
+    if unmet.is_empty() {
+        return Ok(());
+    }
+    let needs: Vec<String> =
+        unmet.iter().map(|n| format!("the {} {}", n.sensor, n.reason)).collect();
+    Err(CliError::run(anyhow::anyhow!(
+        "{input}: filter {} needs {}, but the input provides {} ({}); map the missing sensor in \
+         the config's [input] table (csv columns or MCAP topics) or choose another filter",
+        filter.name(),
+        needs.join(" and "),
+        provided,
+        source.describe()
+    )))
 }
 
 /// The error of a failed run; a filter error gets a note on sensors the input never delivered.
@@ -176,7 +209,6 @@ fn print_summary(
     format: OutputFormat,
     report: &RunReport,
     source: &dyn RecordSource,
-    spec: &InputSpec,
 ) {
     let kind = match format {
         OutputFormat::Csv => "estimate CSV",
@@ -189,13 +221,8 @@ fn print_summary(
         report.rows
     );
     println!("input: {}", source.describe());
-    match report.summary.initialised_at {
-        Some(i) => println!("initialised at sample {i}"),
-        None => {
-            let note =
-                sensor_note(&source.stats(), spec).map_or_else(String::new, |n| format!(" ({n})"));
-            println!("never initialised: no static period found{note}");
-        }
+    if let Some(i) = report.summary.initialised_at {
+        println!("initialised at sample {i}");
     }
     println!("filter time: {:.0} ns/sample", report.ns_per_sample());
     for (name, count) in report.summary.counters.iter().filter(|(_, c)| *c > 0) {

@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use magyq_io::{InputSpec, IoError, Record, RecordSource, open_input_with};
+use magyq_sensors::{Sensor, SensorSet};
 use nalgebra::Vector3;
 
 use crate::EvalError;
@@ -41,6 +42,9 @@ pub struct Loaded {
     pub description: String,
     /// The records.
     pub records: Arc<Vec<Record>>,
+    /// The sensors the input's mapping delivers (for records in memory: those present);
+    /// `None` when the source could not tell.
+    pub sensors: Option<SensorSet>,
 }
 
 impl Recording {
@@ -73,18 +77,18 @@ impl Recording {
     /// Reads all records with `spec` (a config's `[input]`; files only) and applies the gyro
     /// correction.
     pub fn load(&self, spec: &InputSpec) -> Result<Loaded, IoError> {
-        let (description, records) = match &self.source {
+        let (description, records, sensors) = match &self.source {
             RecordingSource::File(path) => {
                 let mut src = open_input_with(path, spec)?;
                 let records = src.by_ref().collect::<Result<Vec<Record>, IoError>>()?;
-                (src.describe(), Arc::new(records))
+                (src.describe(), Arc::new(records), src.sensors())
             }
             RecordingSource::Memory { description, records } => {
-                (description.clone(), Arc::clone(records))
+                (description.clone(), Arc::clone(records), Some(present_sensors(records)))
             }
         };
         let Some(bias) = self.gyro_bias_rad_s else {
-            return Ok(Loaded { description, records });
+            return Ok(Loaded { description, records, sensors });
         };
         let mut corrected = (*records).clone();
         for r in &mut corrected {
@@ -96,8 +100,17 @@ impl Recording {
             "{description}; gyro bias ({:.5}, {:.5}, {:.5}) rad/s subtracted",
             bias[0], bias[1], bias[2]
         );
-        Ok(Loaded { description, records: Arc::new(corrected) })
+        Ok(Loaded { description, records: Arc::new(corrected), sensors })
     }
+}
+
+/// The sensors with a reading in at least one record.
+fn present_sensors(records: &[Record]) -> SensorSet {
+    records.iter().fold(SensorSet::NONE, |s, r| {
+        s.with(Sensor::Gyroscope, r.sample.gyro_b.is_some())
+            .with(Sensor::Accelerometer, r.sample.acc_b.is_some())
+            .with(Sensor::Magnetometer, r.sample.mag_b_ut.is_some())
+    })
 }
 
 /// The table name of a recording file: its file name without `.gz`, `.csv`, `.mcap`.

@@ -9,7 +9,7 @@
 use magyq_geometry::{
     Frame, GeometryError, Quat, conj, quat, quat_from_dcm, quat_mul, rotate, triad_ned,
 };
-use magyq_sensors::{ImuSample, InitSpec, StaticInitializer};
+use magyq_sensors::{ImuSample, InitSpec, Sensor, SensorNeed, StaticInitializer};
 use magyq_spec::{KeyPath, SpecError};
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -128,6 +128,36 @@ impl Starter {
             use_magnetometer,
             without_magnetometer: 0,
         })
+    }
+
+    /// What the filter needs: gyroscope and accelerometer always, the magnetometer with
+    /// `use_magnetometer` (the MARG form; without it the heading is never corrected).
+    pub(crate) fn needs(&self) -> Vec<SensorNeed> {
+        let mut v = vec![
+            SensorNeed { sensor: Sensor::Gyroscope, reason: "to integrate the attitude rate" },
+            SensorNeed {
+                sensor: Sensor::Accelerometer,
+                reason: "for the initial attitude and the gravity correction",
+            },
+        ];
+        if self.use_magnetometer {
+            v.push(SensorNeed {
+                sensor: Sensor::Magnetometer,
+                reason: "for the heading (use_magnetometer = true; set it to false for an \
+                         IMU-only run with a free heading)",
+            });
+        }
+        v
+    }
+
+    /// Why the filter has not started yet.
+    pub(crate) fn not_started_reason(&self) -> String {
+        match &self.window {
+            Some(init) => init.not_found_reason(),
+            None => "no sample had a usable (finite, non-zero) accelerometer reading for the \
+                     initial attitude"
+                .to_owned(),
+        }
     }
 
     /// Feeds a sanitised sample; returns q_e_from_body once the filter can start.

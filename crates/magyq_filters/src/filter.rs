@@ -1,7 +1,7 @@
 //! The `Filter` trait every estimator implements, and what it returns.
 
 use magyq_geometry::{Frame, Quat};
-use magyq_sensors::ImuSample;
+use magyq_sensors::{ImuSample, SensorNeed, SensorSet};
 
 /// The estimate after one sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -71,4 +71,14 @@ pub trait Filter: Send {
     fn diagnostics(&self) -> &[f64];
     /// Counters of the run so far.
     fn summary(&self) -> RunSummary;
+    /// The sensors this filter cannot run without, each with what it is used for.
+    fn required_sensors(&self) -> Vec<SensorNeed>;
+    /// Why the filter has not initialised yet (which condition is still unmet); `None` once
+    /// it has.
+    fn why_not_initialised(&self) -> Option<String>;
+}
+
+/// The needs of `filter` that an input providing `provided` does not meet.
+pub fn unmet_needs(filter: &dyn Filter, provided: SensorSet) -> Vec<SensorNeed> {
+    filter.required_sensors().into_iter().filter(|n| !provided.contains(n.sensor)).collect()
 }

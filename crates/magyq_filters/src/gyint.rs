@@ -1,14 +1,14 @@
 //! GyInt: gyroscope integration corrected by a nominal bias (paper §8.2.1).
 
 use magyq_geometry::{Frame, Quat, gyro_quaternion, normalize, quat_mul};
-use magyq_sensors::{ImuSample, InitSpec, StaticInitializer};
+use magyq_sensors::{ImuSample, InitSpec, SensorNeed, StaticInitializer};
 use magyq_spec::{KeyPath, SpecError, finite_each};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use crate::clock::{SampleClock, SanitizeCounts};
 use crate::config::{BuildContext, FilterSpec};
-use crate::init::initial_attitude;
+use crate::init::{initial_attitude, static_triad_needs};
 use crate::{Estimate, Filter, FilterError, RunSummary};
 
 /// Spec of `kind = "gyint"`.
@@ -129,6 +129,14 @@ impl Filter for GyInt {
 
     fn diagnostics(&self) -> &[f64] {
         &self.diag
+    }
+
+    fn required_sensors(&self) -> Vec<SensorNeed> {
+        static_triad_needs("to integrate the attitude (paper §8.2.1)")
+    }
+
+    fn why_not_initialised(&self) -> Option<String> {
+        self.q.is_none().then(|| self.init.not_found_reason())
     }
 
     fn summary(&self) -> RunSummary {

@@ -14,7 +14,7 @@ pub mod quest;
 pub mod quest_solver;
 
 pub use config::{BuildContext, ConfigError, FilterConfig, FilterSpec};
-pub use filter::{Estimate, Filter, FilterError, RunSummary};
+pub use filter::{Estimate, Filter, FilterError, RunSummary, unmet_needs};
 pub use gyint::{GyInt, GyIntSpec};
 pub use madgwick::{Madgwick, MadgwickSpec};
 pub use mahony::{Mahony, MahonySpec};

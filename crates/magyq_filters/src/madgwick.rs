@@ -25,7 +25,7 @@
 //! trial; the default follows the report's math (differences up to 3.6° per trial on BROAD).
 
 use magyq_geometry::{Frame, Quat, normalize, quat_mul};
-use magyq_sensors::{ImuSample, InitSpec};
+use magyq_sensors::{ImuSample, InitSpec, SensorNeed};
 use magyq_spec::{KeyPath, SpecError};
 use nalgebra::{Matrix3x4, Vector3, Vector4};
 use serde::{Deserialize, Serialize};
@@ -243,6 +243,14 @@ impl Filter for Madgwick {
 
     fn diagnostics(&self) -> &[f64] {
         &self.diag
+    }
+
+    fn required_sensors(&self) -> Vec<SensorNeed> {
+        self.starter.needs()
+    }
+
+    fn why_not_initialised(&self) -> Option<String> {
+        self.initialised_at.is_none().then(|| self.starter.not_started_reason())
     }
 
     fn summary(&self) -> RunSummary {

@@ -18,7 +18,7 @@
 //! it is zero. Without a usable magnetometer the sample uses gravity alone (counted).
 
 use magyq_geometry::{Frame, Quat, normalize, quat_mul, rotate_inv};
-use magyq_sensors::{ImuSample, InitSpec};
+use magyq_sensors::{ImuSample, InitSpec, SensorNeed};
 use magyq_spec::{KeyPath, SpecError, finite_each};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -211,6 +211,14 @@ impl Filter for Mahony {
 
     fn diagnostics(&self) -> &[f64] {
         &self.diag
+    }
+
+    fn required_sensors(&self) -> Vec<SensorNeed> {
+        self.starter.needs()
+    }
+
+    fn why_not_initialised(&self) -> Option<String> {
+        self.initialised_at.is_none().then(|| self.starter.not_started_reason())
     }
 
     fn summary(&self) -> RunSummary {

@@ -6,8 +6,8 @@ use magyq_geometry::{Frame, Quat};
 use magyq_measurement::{BoxedMeasurement, MeasurementModelSpec};
 use magyq_process::{AttitudeProcess, InitialConditions, ProcessModelSpec};
 use magyq_sensors::{
-    Detector, DetectorInput, DetectorSpec, Epoch, FieldState, ImuSample, InitSpec, SinceReading,
-    StaticInitializer, StepRecord,
+    Detector, DetectorInput, DetectorSpec, Epoch, FieldState, ImuSample, InitSpec, SensorNeed,
+    SinceReading, StaticInitializer, StepRecord,
 };
 use magyq_spec::{KeyPath, SpecError, positive};
 use nalgebra::{DMatrix, Vector3};
@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::clock::{SampleClock, SanitizeCounts};
 use crate::config::{BuildContext, FilterSpec};
-use crate::init::initial_attitude;
+use crate::init::{initial_attitude, static_triad_needs};
 use crate::{Estimate, Filter, FilterError, RunSummary};
 
 /// The two field detectors of paper §5, both optional, and how far their periods bridge
@@ -469,6 +469,14 @@ impl Filter for EkfFilter {
 
     fn diagnostics(&self) -> &[f64] {
         &self.diag
+    }
+
+    fn required_sensors(&self) -> Vec<SensorNeed> {
+        static_triad_needs("to drive the process model (attitude propagation)")
+    }
+
+    fn why_not_initialised(&self) -> Option<String> {
+        self.initialised_at.is_none().then(|| self.init.not_found_reason())
     }
 
     fn summary(&self) -> RunSummary {

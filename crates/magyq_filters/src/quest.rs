@@ -12,7 +12,7 @@ use magyq_geometry::{
 use magyq_process::GyroSample;
 use magyq_sensors::{
     AccelerationFieldSpec, Detector, DetectorInput, DetectorSpec, FieldState, ImuSample, InitSpec,
-    MagneticFieldSpec, StaticInitializer,
+    MagneticFieldSpec, SensorNeed, StaticInitializer,
 };
 use magyq_spec::{KeyPath, SpecError, finite_each, non_negative, positive};
 use nalgebra::Vector3;
@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::clock::{SampleClock, SanitizeCounts};
 use crate::config::{BuildContext, FilterSpec};
-use crate::init::initial_attitude;
+use crate::init::{initial_attitude, static_triad_needs};
 use crate::quest_solver::{Observation, QuestError, quest};
 use crate::{Estimate, Filter, FilterError, RunSummary};
 
@@ -351,6 +351,16 @@ impl Filter for QuestFilter {
 
     fn diagnostics(&self) -> &[f64] {
         &self.diag
+    }
+
+    fn required_sensors(&self) -> Vec<SensorNeed> {
+        let mut needs = static_triad_needs("to propagate the attitude between QUEST epochs");
+        needs[2].reason = "for the initial heading (TRIAD) and the QUEST epochs (paper §8.2.1)";
+        needs
+    }
+
+    fn why_not_initialised(&self) -> Option<String> {
+        self.initialised_at.is_none().then(|| self.init.not_found_reason())
     }
 
     fn summary(&self) -> RunSummary {

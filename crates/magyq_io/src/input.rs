@@ -4,6 +4,8 @@ use std::fs::File;
 use std::io::Read;
 use std::path::Path;
 
+use magyq_sensors::SensorSet;
+
 use crate::broad::{BroadReader, looks_like_broad};
 use crate::csv_map::MappedCsvReader;
 use crate::error::IoError;
@@ -22,6 +24,10 @@ pub trait RecordSource: Iterator<Item = Result<Record, IoError>> + Send {
     fn describe(&self) -> String;
     /// Counts of rows delivered so far and of missing readings.
     fn stats(&self) -> ReaderStats;
+    /// The sensors the input's mapping delivers (columns present, topics mapped and with
+    /// messages), for a filter to check its needs before the run; `None` when the source
+    /// cannot tell before it is read (an MCAP stream).
+    fn sensors(&self) -> Option<SensorSet>;
     /// Nominal sampling rate stated by the source, Hz, if it states one.
     fn nominal_rate_hz(&self) -> Option<f64> {
         None
@@ -45,6 +51,10 @@ impl RecordSource for BroadReader {
         BroadReader::stats(self)
     }
 
+    fn sensors(&self) -> Option<SensorSet> {
+        Some(SensorSet::ALL)
+    }
+
     fn nominal_rate_hz(&self) -> Option<f64> {
         Some(self.sampling_rate_hz())
     }
@@ -58,6 +68,10 @@ impl RecordSource for MappedCsvReader {
     fn stats(&self) -> ReaderStats {
         MappedCsvReader::stats(self)
     }
+
+    fn sensors(&self) -> Option<SensorSet> {
+        Some(MappedCsvReader::sensors(self))
+    }
 }
 
 impl RecordSource for McapReader {
@@ -69,6 +83,10 @@ impl RecordSource for McapReader {
 
     fn stats(&self) -> ReaderStats {
         McapReader::stats(self)
+    }
+
+    fn sensors(&self) -> Option<SensorSet> {
+        McapReader::sensors(self)
     }
 }
 
@@ -101,6 +119,10 @@ impl RecordSource for Box<dyn RecordSource> {
 
     fn stats(&self) -> ReaderStats {
         (**self).stats()
+    }
+
+    fn sensors(&self) -> Option<SensorSet> {
+        (**self).sensors()
     }
 
     fn nominal_rate_hz(&self) -> Option<f64> {

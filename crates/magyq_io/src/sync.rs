@@ -69,6 +69,10 @@ impl<S: RecordSource> RecordSource for ImuSynced<S> {
         format!("{} [sync = \"imu\"]", self.inner.describe())
     }
 
+    fn sensors(&self) -> Option<magyq_sensors::SensorSet> {
+        self.inner.sensors()
+    }
+
     fn stats(&self) -> ReaderStats {
         let inner = self.inner.stats();
         ReaderStats {

@@ -213,3 +213,72 @@ fn random_corruption_never_panics() -> TestResult {
     }
     Ok(())
 }
+
+/// A bag whose `/imu` topic is `imu` (schema, message encoding, messages) beside a good
+/// magnetometer topic; with or without summary section.
+fn bag_with_odd_imu(path: &std::path::Path, imu: Option<(&str, &str, usize)>, summary: bool) {
+    let opts = if summary {
+        mcap::WriteOptions::new()
+    } else {
+        mcap::WriteOptions::new()
+            .emit_summary_records(false)
+            .emit_summary_offsets(false)
+            .emit_statistics(false)
+    };
+    let mut bag = Bag::with_options(path, opts);
+    bag.channel("/imu/mag", common::MAG_SCHEMA, "ros2msg", "cdr");
+    if let Some((schema, encoding, _)) = imu {
+        bag.channel("/imu", schema, "ros2msg", encoding);
+    }
+    for i in 0..5 {
+        let t = 1_000 + i * 10_000_000;
+        bag.mag(t, [2e-5, 0.0, 4e-5]);
+        if let Some((_, _, n)) = imu
+            && (i as usize) < n
+        {
+            bag.write("/imu", t as u64, &cdr(&common::imu(t, [0.0; 3], [0.0, 0.0, 9.8])));
+        }
+    }
+    bag.finish();
+}
+
+#[test]
+fn default_mapping_without_a_usable_imu_topic_fails_at_open_listing_the_channels() -> TestResult {
+    let dir = tempfile::tempdir()?;
+    let cases = [
+        (
+            "other_schema",
+            Some(("geometry_msgs/msg/Vector3Stamped", "cdr", 5)),
+            "/imu (geometry_msgs/msg/Vector3Stamped, cdr): 5 messages",
+        ),
+        (
+            "no_messages",
+            Some((common::IMU_SCHEMA, "cdr", 0)),
+            "/imu (sensor_msgs/msg/Imu, cdr): 0 messages",
+        ),
+        (
+            "unknown_encoding",
+            Some((common::IMU_SCHEMA, "protobuf", 5)),
+            "/imu (sensor_msgs/msg/Imu, protobuf): 5 messages",
+        ),
+        ("absent", None, ""),
+    ];
+    for (name, imu, listed) in cases {
+        for summary in [true, false] {
+            let path = dir.path().join(format!("{name}_{summary}.mcap"));
+            bag_with_odd_imu(&path, imu, summary);
+            // the error comes from opening, before any record is read
+            let e = open_input_with(&path, &InputSpec::default()).err().ok_or("no error")?;
+            let text = e.to_string();
+            let case = format!("{name}, summary {summary}: {text}");
+            assert!(matches!(e, IoError::McapTopic { .. }), "{case}");
+            assert!(text.contains("sensor_msgs/msg/Imu") && text.contains("topics.imu"), "{case}");
+            assert!(
+                text.contains("/imu/mag (sensor_msgs/msg/MagneticField, cdr): 5 messages"),
+                "{case}"
+            );
+            assert!(text.contains(listed), "{case}");
+        }
+    }
+    Ok(())
+}

@@ -45,6 +45,7 @@ impl InitSpec {
             timeout_s: self.timeout_s,
             on_timeout: self.on_timeout,
             t_first_s: None,
+            t_last_s: None,
             sums: Sums::default(),
             last_mag_b_ut: None,
         })
@@ -102,6 +103,7 @@ pub struct StaticInitializer {
     timeout_s: f64,
     on_timeout: TimeoutPolicy,
     t_first_s: Option<f64>,
+    t_last_s: Option<f64>,
     sums: Sums,
     /// Latest finite magnetometer reading (µT), for [`TimeoutPolicy::UseCurrentSample`].
     last_mag_b_ut: Option<Vector3<f64>>,
@@ -115,6 +117,7 @@ impl StaticInitializer {
     pub fn push(&mut self, index: u64, s: &ImuSample) -> Result<Option<StaticWindow>, InitError> {
         let t = s.t_s();
         let t_first = *self.t_first_s.get_or_insert(t);
+        self.t_last_s = Some(t);
         let at_rest = self.rest.push_sample(s);
         // each sensor is averaged over its own readings (multi-rate input); a missing reading
         // is skipped, a non-finite one restarts the window
@@ -171,6 +174,26 @@ impl StaticInitializer {
             };
         }
         Ok(None)
+    }
+
+    /// Why no window was returned so far (for a run that ended before initialisation).
+    pub fn not_found_reason(&self) -> String {
+        let (Some(t0), Some(t1)) = (self.t_first_s, self.t_last_s) else {
+            return "the input delivered no samples".to_owned();
+        };
+        let policy = match self.on_timeout {
+            TimeoutPolicy::Error => "error",
+            TimeoutPolicy::UseCurrentSample => "use_current_sample",
+        };
+        format!(
+            "no static period (gyroscope below {} rad/s and quasi-static accelerometer and \
+             magnetometer norms for {} s) in the {:.2} s of input, which ended before the \
+             timeout_s = {} s timeout (on_timeout = \"{policy}\")",
+            self.rest.max_gyro_rad_s(),
+            self.rest.window_s(),
+            t1 - t0,
+            self.timeout_s
+        )
     }
 
     fn rest_gyro_quiet(&self, s: &ImuSample) -> bool {

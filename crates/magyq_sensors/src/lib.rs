@@ -10,6 +10,7 @@ pub mod init;
 pub mod norm_period;
 pub mod rest;
 pub mod sample;
+pub mod sensor_set;
 pub mod since_reading;
 
 pub use detector::{Detector, DetectorInput, DetectorSpec};
@@ -22,4 +23,5 @@ pub use init::{InitError, InitSpec, StaticInitializer, StaticWindow, TimeoutPoli
 pub use norm_period::{NormPeriod, PeriodEvent};
 pub use rest::{RestDetector, RestSpec};
 pub use sample::ImuSample;
+pub use sensor_set::{Sensor, SensorNeed, SensorSet};
 pub use since_reading::{AccumulatedRotation, SinceReading, StepRecord};

@@ -93,6 +93,11 @@ pub struct RestDetector {
 }
 
 impl RestDetector {
+    /// Length of the quiet window that opens a rest period, s.
+    pub fn window_s(&self) -> f64 {
+        self.spec.window_s
+    }
+
     /// Largest gyroscope norm accepted at rest, rad/s.
     pub fn max_gyro_rad_s(&self) -> f64 {
         self.spec.max_gyro_rad_s
@@ -170,9 +175,14 @@ mod tests {
         for (window_s, max_rate_hz) in [(0.5, 1e12), (1e9, 2000.0), (0.5, f64::MAX)] {
             let spec = RestSpec { window_s, max_rate_hz, ..RestSpec::default() };
             let e = spec.build_rest(&path).err().map(|e| e.to_string()).unwrap_or_default();
-            assert!(e.starts_with("filter.init.rest.max_rate_hz:") && e.contains("window_s"), "{e}");
+            assert!(
+                e.starts_with("filter.init.rest.max_rate_hz:") && e.contains("window_s"),
+                "{e}"
+            );
         }
-        assert!(RestSpec { max_rate_hz: 100_000.0, ..RestSpec::default() }.build_rest(&path).is_ok());
+        assert!(
+            RestSpec { max_rate_hz: 100_000.0, ..RestSpec::default() }.build_rest(&path).is_ok()
+        );
     }
 
     fn sample(i: i64, gyro: f64, acc_z: f64) -> ImuSample {

@@ -2,7 +2,7 @@
 
 use rayon::prelude::*;
 
-use magyq_filters::Filter;
+use magyq_filters::{Filter, unmet_needs};
 use magyq_io::{InputSpec, IoError, Record};
 
 use super::{
@@ -145,6 +145,17 @@ fn run_one(
     opts: &CompareOptions<'_>,
 ) -> Result<RunStats, String> {
     let mut filter = entry.config.build().map_err(|e| format!("{}: {e}", entry.source))?;
+    let unmet = loaded.sensors.map(|s| unmet_needs(filter.as_ref(), s)).unwrap_or_default();
+    if let Some(provided) = loaded.sensors.filter(|_| !unmet.is_empty()) {
+        let needs: Vec<String> = unmet.iter().map(|n| format!("the {}", n.sensor)).collect();
+        return Err(format!(
+            "filter {} needs {}, but the input provides {} ({})",
+            entry.name,
+            needs.join(" and "),
+            provided,
+            loaded.description
+        ));
+    }
     let frame = filter.frame();
     let mut sink: Option<Box<dyn RunSink>> = match opts.sinks {
         Some(f) => Some(

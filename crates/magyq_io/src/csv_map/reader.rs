@@ -3,6 +3,8 @@
 use std::io::BufRead;
 use std::path::{Path, PathBuf};
 
+use magyq_sensors::{Sensor, SensorSet};
+
 use super::columns::{Columns, N_SLOTS, Slot};
 use super::row::{Conversion, Values, parse_time_ns, parse_value};
 use super::spec::CsvMapping;
@@ -32,6 +34,7 @@ pub struct MappedCsvReader {
     prev_t: Option<(i64, f64)>,
     stats: ReaderStats,
     layout: String,
+    sensors: SensorSet,
     done: bool,
 }
 
@@ -97,8 +100,17 @@ impl MappedCsvReader {
             prev_t: None,
             stats: ReaderStats::default(),
             layout: layout.to_owned(),
+            sensors: SensorSet::NONE
+                .with(Sensor::Gyroscope, m.gyro.is_some())
+                .with(Sensor::Accelerometer, m.acc.is_some())
+                .with(Sensor::Magnetometer, m.mag.is_some()),
             done: false,
         }
+    }
+
+    /// The sensors the mapping has columns for.
+    pub fn sensors(&self) -> SensorSet {
+        self.sensors
     }
 
     /// The file being read.

@@ -1,5 +1,9 @@
 //! Which MCAP channel feeds which sensor: the `[input] topics` mapping checked against the
-//! schemas and encodings found in the file.
+//! schemas, encodings and message counts found in the file.
+
+use std::collections::BTreeMap;
+
+use magyq_sensors::{Sensor, SensorSet};
 
 use super::ros2::{IMU_SCHEMA, MAG_SCHEMA};
 use crate::input_spec::Topics;
@@ -57,14 +61,29 @@ pub(crate) struct ChannelInfo {
     pub(crate) message_encoding: String,
 }
 
+/// A channel as listed in errors.
+#[derive(Debug, Clone)]
+struct Seen {
+    id: u16,
+    topic: String,
+    schema: String,
+    encoding: String,
+    /// Messages on the channel, when the file's statistics (or a first pass) told.
+    messages: Option<u64>,
+}
+
 /// Schemas and channels seen so far and the route of each channel.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct ChannelTable {
     configured: [Option<String>; 2],
     schemas: Vec<(u16, String, String)>,
     routes: Vec<(u16, Option<Route>)>,
-    seen: Vec<(String, String, String)>,
+    seen: Vec<Seen>,
     bound: [Option<String>; 2],
+    /// Channel ids of the bound topics.
+    bound_ids: [Option<u16>; 2],
+    /// Messages routed to each sensor so far.
+    delivered: [u64; 2],
 }
 
 fn index(role: Role) -> usize {
@@ -109,7 +128,22 @@ impl ChannelTable {
                 })?
                 .to_owned(),
         };
-        self.seen.push((ch.topic.clone(), schema.clone(), ch.message_encoding.clone()));
+        self.add_resolved(ch, &schema)
+    }
+
+    /// [`Self::add_channel`] with the schema name already looked up (empty: none).
+    pub(crate) fn add_resolved(&mut self, ch: &ChannelInfo, schema: &str) -> Result<(), String> {
+        if self.routes.iter().any(|(i, _)| *i == ch.id) {
+            return Ok(());
+        }
+        let schema = schema.to_owned();
+        self.seen.push(Seen {
+            id: ch.id,
+            topic: ch.topic.clone(),
+            schema: schema.clone(),
+            encoding: ch.message_encoding.clone(),
+            messages: None,
+        });
         let mut route = None;
         for role in Role::ALL {
             let i = index(role);
@@ -143,7 +177,10 @@ impl ChannelTable {
                         role.key()
                     ));
                 }
-                _ => self.bound[i] = Some(ch.topic.clone()),
+                _ => {
+                    self.bound[i] = Some(ch.topic.clone());
+                    self.bound_ids[i] = Some(ch.id);
+                }
             }
             route = Some(Route { role, encoding: enc, topic: ch.topic.clone() });
             break;
@@ -161,7 +198,46 @@ impl ChannelTable {
             .ok_or_else(|| format!("message on channel {channel_id}, which has no channel record"))
     }
 
-    /// Checks that every configured topic was found; lists the file's channels otherwise.
+    /// Sets the message count of every channel seen (a channel not in `counts` has none).
+    pub(crate) fn set_message_counts(&mut self, counts: &BTreeMap<u16, u64>) {
+        for s in &mut self.seen {
+            s.messages = Some(counts.get(&s.id).copied().unwrap_or(0));
+        }
+    }
+
+    /// Counts a message routed to `role`.
+    pub(crate) fn count_delivered(&mut self, role: Role) {
+        self.delivered[index(role)] += 1;
+    }
+
+    /// Messages of the channel bound to `role`: the file's count when known, else those
+    /// delivered so far (a stream without statistics).
+    fn bound_messages(&self, role: Role) -> Option<u64> {
+        let id = self.bound_ids[index(role)]?;
+        let known = self.seen.iter().find(|s| s.id == id).and_then(|s| s.messages);
+        Some(known.unwrap_or(self.delivered[index(role)]))
+    }
+
+    /// The sensors the bound channels deliver: gyroscope and accelerometer from an IMU topic
+    /// with messages, the magnetometer from a MagneticField topic with messages; `None`
+    /// before the file's message counts are known (a stream, a file too broken to list).
+    pub(crate) fn sensors(&self) -> Option<SensorSet> {
+        if self.seen.is_empty() || self.seen.iter().any(|s| s.messages.is_none()) {
+            return None;
+        }
+        let imu = self.bound_messages(Role::Imu).is_some_and(|n| n > 0);
+        let mag = self.bound_messages(Role::Mag).is_some_and(|n| n > 0);
+        Some(
+            SensorSet::NONE
+                .with(Sensor::Gyroscope, imu)
+                .with(Sensor::Accelerometer, imu)
+                .with(Sensor::Magnetometer, mag),
+        )
+    }
+
+    /// Checks that every configured topic was found and that an IMU topic with messages is
+    /// mapped (every filter needs its gyroscope and accelerometer); lists the file's channels
+    /// otherwise.
     pub(crate) fn check_complete(&self) -> Result<(), String> {
         for role in Role::ALL {
             let i = index(role);
@@ -181,6 +257,19 @@ impl ChannelTable {
                 self.channel_list()
             ));
         }
+        let Some(imu) = &self.bound[index(Role::Imu)] else {
+            return Err(format!(
+                "no {IMU_SCHEMA} channel in \"cdr\" or \"json\" found for the gyroscope and \
+                 accelerometer; set [input] topics.imu. Channels: {}",
+                self.channel_list()
+            ));
+        };
+        if self.bound_messages(Role::Imu) == Some(0) {
+            return Err(format!(
+                "topic {imu} ({IMU_SCHEMA}) has no messages; set [input] topics.imu. Channels: {}",
+                self.channel_list()
+            ));
+        }
         Ok(())
     }
 
@@ -197,7 +286,13 @@ impl ChannelTable {
             .seen
             .iter()
             .take(40)
-            .map(|(t, s, e)| format!("{t} ({}, {e})", if s.is_empty() { "no schema" } else { s }))
+            .map(|c| {
+                let schema = if c.schema.is_empty() { "no schema" } else { &c.schema };
+                let n = c.messages.map_or_else(String::new, |n| {
+                    format!(": {n} message{}", if n == 1 { "" } else { "s" })
+                });
+                format!("{} ({schema}, {}){n}", c.topic, c.encoding)
+            })
             .collect();
         if self.seen.len() > 40 {
             items.push("…".to_owned());

@@ -9,6 +9,7 @@ use mcap::records::{Record as McapRecord, op};
 use super::channels::{ChannelInfo, ChannelTable, Encoding, Role, Route};
 use super::decode::decode;
 use super::feed::{ByteFeed, DriveError, FeedError, Step, describe};
+use super::inventory::inventory;
 use super::merge::Merger;
 use super::summary::read_declared;
 use crate::error::IoError;
@@ -48,23 +49,51 @@ struct State {
 }
 
 impl McapReader {
-    /// Opens an MCAP file; with a summary section, the topic mapping is checked right away.
+    /// Opens an MCAP file and checks the topic mapping right away, before any message is
+    /// read: from the summary section and its statistics, or else from a first streaming pass
+    /// over the file (a file too broken for that pass fails where the data breaks).
     pub fn open(path: impl AsRef<Path>, spec: &InputSpec) -> Result<Self, IoError> {
         let path = path.as_ref();
         let file = File::open(path)
             .map_err(|source| IoError::Open { path: path.to_path_buf(), source })?;
         let mut r = Self::from_reader(path, file, spec)?;
-        if let Some(declared) = read_declared(path) {
-            let topic_err = |reason| IoError::McapTopic { path: path.to_path_buf(), reason };
-            for (id, name, enc) in &declared.schemas {
-                r.state.table.add_schema(*id, name, enc);
+        let topic_err = |reason| IoError::McapTopic { path: path.to_path_buf(), reason };
+        let table = &mut r.state.table;
+        match read_declared(path) {
+            Some(declared) if declared.message_counts.is_some() => {
+                for (id, name, enc) in &declared.schemas {
+                    table.add_schema(*id, name, enc);
+                }
+                for ch in &declared.channels {
+                    table.add_channel(ch).map_err(topic_err)?;
+                }
+                if let Some(counts) = &declared.message_counts {
+                    table.set_message_counts(counts);
+                }
             }
-            for ch in &declared.channels {
-                r.state.table.add_channel(ch).map_err(topic_err)?;
+            _ => {
+                let Ok(inv) = inventory(path) else { return Ok(r) };
+                for c in &inv.channels {
+                    let info = ChannelInfo {
+                        id: c.id,
+                        topic: c.topic.clone(),
+                        schema_id: 0,
+                        message_encoding: c.message_encoding.clone(),
+                    };
+                    table.add_resolved(&info, &c.schema_name).map_err(topic_err)?;
+                }
+                let counts = inv.channels.iter().map(|c| (c.id, c.messages)).collect();
+                table.set_message_counts(&counts);
             }
-            r.state.table.check_complete().map_err(topic_err)?;
         }
+        table.check_complete().map_err(topic_err)?;
         Ok(r)
+    }
+
+    /// The sensors the mapped topics deliver, known at [`Self::open`] (`None` for a stream or
+    /// a file whose channels could not be listed before reading).
+    pub fn sensors(&self) -> Option<magyq_sensors::SensorSet> {
+        self.state.table.sensors()
     }
 
     /// Reads from any byte source (a pipe, a generated stream); `name` names it in errors.
@@ -222,6 +251,7 @@ impl State {
         };
         let reading = decode(role, encoding, data).map_err(|r| msg_err(self, r))?;
         self.stats.messages += 1;
+        self.table.count_delivered(role);
         self.stats.flagged_unavailable += reading.flagged;
         if reading.is_empty() {
             return Ok(());

@@ -1,6 +1,7 @@
 //! The channel list of an MCAP file from its summary section (footer → summary, by seeking),
 //! so a bad topic mapping fails before any message is read.
 
+use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{Read, Seek};
 use std::path::Path;
@@ -14,6 +15,8 @@ use super::channels::ChannelInfo;
 pub(crate) struct DeclaredChannels {
     pub(crate) schemas: Vec<(u16, String, String)>,
     pub(crate) channels: Vec<ChannelInfo>,
+    /// Messages per channel id, from the statistics record (`None` without one).
+    pub(crate) message_counts: Option<BTreeMap<u16, u64>>,
 }
 
 /// Reads the summary; `None` when the file has none or it cannot be read (a truncated file:
@@ -37,7 +40,10 @@ pub(crate) fn read_declared(path: &Path) -> Option<DeclaredChannels> {
         }
     }
     let summary = reader.finish()?;
-    let mut out = DeclaredChannels::default();
+    let mut out = DeclaredChannels {
+        message_counts: summary.stats.as_ref().map(|s| s.channel_message_counts.clone()),
+        ..DeclaredChannels::default()
+    };
     let mut schemas: Vec<_> = summary.schemas.values().collect();
     schemas.sort_by_key(|s| s.id);
     out.schemas = schemas.iter().map(|s| (s.id, s.name.clone(), s.encoding.clone())).collect();

@@ -197,6 +197,10 @@ impl RecordSource for SimCsvReader {
         self.stats
     }
 
+    fn sensors(&self) -> Option<magyq_sensors::SensorSet> {
+        Some(magyq_sensors::SensorSet::ALL)
+    }
+
     fn nominal_rate_hz(&self) -> Option<f64> {
         self.rate_hz
     }

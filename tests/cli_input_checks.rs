@@ -1,0 +1,160 @@
+//! `magyq run` checks the input against the filter: an MCAP without a usable IMU topic, a
+//! mapping without a sensor the filter needs (both before the run), and a filter that never
+//! initialises (a run error after it); none of them publishes an output.
+#![allow(clippy::expect_used)]
+
+mod common;
+
+use std::collections::BTreeMap;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+use assert_cmd::Command;
+use common::cli::{code, stderr};
+
+fn magyq() -> Command {
+    Command::cargo_bin("magyq").expect("binary built")
+}
+
+fn run(config: &Path, input: &Path, output: &Path) -> Command {
+    let mut cmd = magyq();
+    cmd.args(["run", "--quiet", "--config"]).arg(config);
+    cmd.arg("--input").arg(input).arg("--output").arg(output);
+    cmd
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, text).expect("write");
+    path
+}
+
+/// A JSON bag: 300 magnetometer messages on `/imu/mag` and 300 messages on `/imu` with
+/// `imu_schema`.
+fn bag_with_odd_imu(path: &Path, imu_schema: &str) {
+    let file = std::fs::File::create(path).expect("create");
+    let mut w = mcap::WriteOptions::new().create(BufWriter::new(file)).expect("writer");
+    let none = BTreeMap::new();
+    let mag_schema = w.add_schema("sensor_msgs/msg/MagneticField", "jsonschema", b"{}").expect("s");
+    let imu_schema = w.add_schema(imu_schema, "jsonschema", b"{}").expect("schema");
+    let mag = w.add_channel(mag_schema, "/imu/mag", "json", &none).expect("channel");
+    let imu = w.add_channel(imu_schema, "/imu", "json", &none).expect("channel");
+    for k in 0..300u32 {
+        let t = 1_000_000_000 + u64::from(k) * 10_000_000;
+        let stamp = format!("{{\"sec\":{},\"nanosec\":{}}}", t / 1_000_000_000, t % 1_000_000_000);
+        let m = format!(
+            "{{\"header\":{{\"stamp\":{stamp}}},\"magnetic_field\":{{\"x\":2e-5,\"y\":0,\"z\":4e-5}}}}"
+        );
+        let v = format!(
+            "{{\"header\":{{\"stamp\":{stamp}}},\"vector\":{{\"x\":0,\"y\":0,\"z\":9.8}}}}"
+        );
+        for (channel, body) in [(mag, m), (imu, v)] {
+            let h = mcap::records::MessageHeader {
+                channel_id: channel,
+                sequence: k,
+                log_time: t,
+                publish_time: t,
+            };
+            w.write_to_known_channel(&h, body.as_bytes()).expect("message");
+        }
+    }
+    w.finish().expect("finish");
+}
+
+#[test]
+fn default_mapping_refuses_an_mcap_whose_imu_topic_has_another_schema() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let bag = dir.path().join("odd.mcap");
+    bag_with_odd_imu(&bag, "geometry_msgs/msg/Vector3Stamped");
+    let out = dir.path().join("o.csv");
+    let err = stderr(&code(&mut run(&common::config("gyint.toml"), &bag, &out), 1));
+    assert!(err.contains("odd.mcap") && err.contains("topics.imu"), "{err}");
+    assert!(err.contains("/imu (geometry_msgs/msg/Vector3Stamped, json): 300 messages"), "{err}");
+    assert!(err.contains("/imu/mag (sensor_msgs/msg/MagneticField, json): 300 messages"), "{err}");
+    assert!(!out.exists(), "no output");
+}
+
+/// 35 s at rest, 100 Hz, with gyro, acc and mag columns.
+fn rest_csv(dir: &Path) -> PathBuf {
+    let mut text = String::from("t,gx,gy,gz,ax,ay,az,mx,my,mz\n");
+    for k in 0..3500 {
+        let m = 20.0 + 0.001 * f64::from(k % 7);
+        text.push_str(&format!("{},0.001,0,0,0,0,9.81,{m},0,-40\n", f64::from(k) * 0.01));
+    }
+    write(dir, "rest.csv", &text)
+}
+
+/// `[input.csv]` mapping the given sensors of [`rest_csv`].
+fn mapping(sensors: &[&str]) -> String {
+    let mut m = String::from("[input.csv]\ntime = { column = \"t\" }\n");
+    for s in sensors {
+        let c = match *s {
+            "gyro" => "[\"gx\", \"gy\", \"gz\"]",
+            "acc" => "[\"ax\", \"ay\", \"az\"]",
+            _ => "[\"mx\", \"my\", \"mz\"]",
+        };
+        m.push_str(&format!("{s} = {{ columns = {c} }}\n"));
+    }
+    m
+}
+
+#[test]
+fn every_filter_refuses_a_mapping_without_a_sensor_it_needs() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let input = rest_csv(dir.path());
+    let out = dir.path().join("o.csv");
+    // (shipped config, sensors mapped, the missing one it must name)
+    let cases = [
+        ("gyint.toml", &["gyro", "acc"][..], "magnetometer"),
+        ("quest.toml", &["gyro", "acc"][..], "magnetometer"),
+        ("magyq.toml", &["gyro", "acc"][..], "magnetometer"),
+        ("marg_ekf.toml", &["acc", "mag"][..], "gyroscope"),
+        ("madgwick.toml", &["acc", "mag"][..], "gyroscope"),
+        ("madgwick.toml", &["gyro", "acc"][..], "magnetometer"),
+        ("mahony.toml", &["gyro", "mag"][..], "accelerometer"),
+    ];
+    for (config, sensors, missing) in cases {
+        let text = std::fs::read_to_string(common::config(config)).expect("config");
+        let cfg = write(dir.path(), "c.toml", &format!("{text}\n{}", mapping(sensors)));
+        let err = stderr(&code(&mut run(&cfg, &input, &out), 1));
+        let name = config.trim_end_matches(".toml");
+        assert!(err.contains(&format!("filter {name} needs the {missing}")), "{config}: {err}");
+        assert!(err.contains("rest.csv") && err.contains("[input]"), "{config}: {err}");
+        assert!(!out.exists(), "{config}: no output");
+    }
+    // an IMU-only Madgwick needs no magnetometer
+    let text = std::fs::read_to_string(common::config("madgwick.toml")).expect("config");
+    let text = text.replace("use_magnetometer = true", "use_magnetometer = false");
+    let cfg = write(dir.path(), "c.toml", &format!("{text}\n{}", mapping(&["gyro", "acc"])));
+    code(&mut run(&cfg, &input, &out), 0);
+    assert!(out.exists());
+}
+
+#[test]
+fn a_filter_that_never_initialises_is_a_run_error_without_output() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    // 20 rows (0.07 s): shorter than any static window and than the 30 s timeout
+    let input = common::data("../../crates/magyq_io/tests/data/broad_20rows.csv");
+    let out = dir.path().join("o.csv");
+    for config in ["gyint.toml", "quest.toml", "magyq.toml", "marg_ekf.toml", "euler_dcm.toml"] {
+        let err = stderr(&code(&mut run(&common::config(config), &input, &out), 1));
+        let name = config.trim_end_matches(".toml");
+        assert!(err.contains(&format!("filter {name} never initialised over 20 samples")), "{err}");
+        assert!(err.contains("no static period") && err.contains("timeout_s = "), "{err}");
+        assert!(!out.exists(), "{config}: no output");
+    }
+    // a complementary filter waiting for a static window says the same
+    let text = std::fs::read_to_string(common::config("mahony.toml")).expect("config");
+    let text = text.replace("init = \"first_sample_reference_code\"", "init = \"static_window\"");
+    let cfg = write(dir.path(), "m.toml", &text);
+    let err = stderr(&code(&mut run(&cfg, &input, &out), 1));
+    assert!(
+        err.contains("filter mahony never initialised") && err.contains("no static period"),
+        "{err}"
+    );
+    // an existing output stays as it was
+    std::fs::write(&out, "previous\n").expect("write");
+    code(&mut run(&common::config("gyint.toml"), &input, &out), 1);
+    assert_eq!(std::fs::read_to_string(&out).expect("kept"), "previous\n");
+    assert_eq!(std::fs::read_dir(dir.path()).expect("dir").count(), 2, "no temporary left");
+}
