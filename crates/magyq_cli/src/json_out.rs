@@ -12,10 +12,23 @@ pub(crate) fn is_stdout(target: Option<&Path>) -> bool {
     target.is_some_and(|p| p.as_os_str() == "-")
 }
 
-/// Declares `--json FILE` as an output (nothing for `-` or no flag).
+/// Declares `--json FILE` as an output named `*.json` (nothing for `-` or no flag).
 pub(crate) fn declare(outputs: &mut Outputs, target: Option<&Path>) -> Result<(), CliError> {
     match target {
-        Some(t) if !is_stdout(Some(t)) => outputs.declare(Some("--json"), t),
+        Some(t) if !is_stdout(Some(t)) => outputs.declare_format("--json", t, "JSON", &["json"]),
+        _ => Ok(()),
+    }
+}
+
+/// Refuses `--json FILE` not named `*.json`, for commands that write it outside an output set.
+pub(crate) fn check_name(target: Option<&Path>) -> Result<(), CliError> {
+    match target {
+        Some(t) if !is_stdout(Some(t)) && !crate::outputs::has_extension(t, &["json"]) => {
+            Err(CliError::config(anyhow::anyhow!(
+                "--json {}: the output is JSON, name it *.json (or - for stdout)",
+                t.display()
+            )))
+        }
         _ => Ok(()),
     }
 }

@@ -64,7 +64,8 @@ pub enum Command {
     Tune(TuneArgs),
     /// Print the documented default TOML of a filter, process model, measurement model or detector.
     PrintDefault(PrintDefaultArgs),
-    /// Simulate a scenario (configs/scenarios/*.toml) into a magyq-sim CSV that `run` reads.
+    /// Simulate a scenario (configs/scenarios/*.toml) into a magyq-sim CSV or a ROS 2 bag (MCAP)
+    /// that `run` reads.
     Simulate(SimulateArgs),
 }
 

@@ -22,6 +22,14 @@ pub(crate) struct Outputs {
     set: OutputSet,
     quiet: bool,
     stale_removed: usize,
+    /// Outputs of one format: flag, path, format name and its extensions, checked at prepare.
+    named: Vec<(&'static str, PathBuf, &'static str, &'static [&'static str])>,
+}
+
+/// True when `path`'s file name ends in one of `extensions` (`"json"`, any case).
+pub(crate) fn has_extension(path: &Path, extensions: &[&str]) -> bool {
+    let name = path.file_name().map(|n| n.to_string_lossy().to_ascii_lowercase());
+    name.is_some_and(|n| extensions.iter().any(|e| n.ends_with(&format!(".{e}"))))
 }
 
 /// An error about an output path: exit code 2 (what to fix is an argument).
@@ -35,12 +43,26 @@ fn usage(flag: Option<&str>, e: IoError) -> CliError {
 impl Outputs {
     /// No outputs yet; with `quiet`, removed stale temporaries are not reported on stderr.
     pub(crate) fn new(quiet: bool) -> Self {
-        Self { set: OutputSet::new(), quiet, stale_removed: 0 }
+        Self { set: OutputSet::new(), quiet, stale_removed: 0, named: Vec::new() }
     }
 
     /// Declares an output file; `flag` names the option it came from in errors.
     pub(crate) fn declare(&mut self, flag: Option<&str>, path: &Path) -> Result<(), CliError> {
         self.set.declare(path).map_err(|e| usage(flag, e))
+    }
+
+    /// Declares an output written in one format: at [`Self::prepare`] (after the input check)
+    /// a name without one of `extensions` is refused, so `--json out.csv` writes nothing.
+    pub(crate) fn declare_format(
+        &mut self,
+        flag: &'static str,
+        path: &Path,
+        format: &'static str,
+        extensions: &'static [&'static str],
+    ) -> Result<(), CliError> {
+        self.declare(Some(flag), path)?;
+        self.named.push((flag, path.to_path_buf(), format, extensions));
+        Ok(())
     }
 
     /// Creates `dir` (and its parents) for outputs declared in it.
@@ -57,6 +79,17 @@ impl Outputs {
         inputs: impl IntoIterator<Item = P>,
     ) -> Result<(), CliError> {
         self.set.refuse_inputs(inputs).map_err(CliError::config)?;
+        for (flag, path, format, extensions) in &self.named {
+            if !has_extension(path, extensions) {
+                let names: Vec<String> = extensions.iter().map(|e| format!("*.{e}")).collect();
+                let stdout = if *flag == "--json" { " (or - for stdout)" } else { "" };
+                return Err(CliError::config(anyhow::anyhow!(
+                    "{flag} {}: the output is {format}, name it {}{stdout}",
+                    path.display(),
+                    names.join(" or ")
+                )));
+            }
+        }
         for t in self.set.remove_stale_temporaries() {
             if t.error.is_none() {
                 self.stale_removed += 1;

@@ -1,8 +1,10 @@
-//! `magyq simulate`: one scenario file → one magyq-sim CSV with readings and truth.
+//! `magyq simulate`: one scenario file → one recording with readings and truth: a magyq-sim
+//! CSV (`.csv`, `.csv.gz`) or a ROS 2 bag (`.mcap`), by the output's extension.
 
 use std::path::{Path, PathBuf};
 
-use magyq_io::{SimCsvHeader, SimCsvRow, SimCsvWriter};
+use magyq_io::publish::Staged;
+use magyq_io::{IoError, SimCsvHeader, SimCsvRow, SimCsvWriter, SimMcapWriter};
 use magyq_sim::Scenario;
 use magyq_sim::scenario::North;
 
@@ -15,8 +17,9 @@ pub struct SimulateArgs {
     /// Scenario file (TOML, see configs/scenarios/).
     #[arg(long)]
     pub scenario: PathBuf,
-    /// Output CSV (`.csv`, or `.csv.gz` compressed); written to a temporary file renamed at
-    /// the end; refused when it is the scenario or its sensor profile.
+    /// Output: `.csv` (magyq-sim CSV), `.csv.gz` (compressed) or `.mcap` (ROS 2 Imu and
+    /// MagneticField in CDR, truth as foxglove.PoseInFrame); written to a temporary file
+    /// renamed at the end; refused when it is the scenario or its sensor profile.
     #[arg(long)]
     pub output: PathBuf,
     /// Replace the scenario's seed.
@@ -28,12 +31,12 @@ pub struct SimulateArgs {
 }
 
 pub(crate) fn run(args: &SimulateArgs) -> Result<(), CliError> {
+    let format = SimFormat::from_path(&args.output)?;
     let mut spec = magyq_sim::ScenarioSpec::from_file(&args.scenario).map_err(CliError::config)?;
     if let Some(seed) = args.seed {
         spec.seed = seed;
     }
     let base = args.scenario.parent().map_or_else(|| PathBuf::from("."), PathBuf::from);
-    check_output_name(&args.output)?;
     let mut outputs = Outputs::new(args.quiet);
     outputs.declare(Some("--output"), &args.output)?;
     let profile = spec.sensors.profile.as_ref().map(|p| base.join(p));
@@ -52,7 +55,7 @@ pub(crate) fn run(args: &SimulateArgs) -> Result<(), CliError> {
         seed: s.seed,
         north,
     };
-    let mut writer = SimCsvWriter::create(&args.output, &header).map_err(CliError::run)?;
+    let mut writer = format.create(&args.output, &header).map_err(CliError::run)?;
     let mut steps = 0u64;
     for x in scenario.samples() {
         steps += u64::from(x.truth.step);
@@ -84,14 +87,60 @@ pub(crate) fn run(args: &SimulateArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// The output must be named `*.csv` or `*.csv.gz` (any case).
-fn check_output_name(path: &Path) -> Result<(), CliError> {
-    let name = path.file_name().map(|n| n.to_string_lossy().to_ascii_lowercase());
-    if name.is_some_and(|n| n.ends_with(".csv") || n.ends_with(".csv.gz")) {
-        return Ok(());
+/// The output formats, by extension (any case).
+#[derive(Debug, Clone, Copy)]
+enum SimFormat {
+    Csv,
+    Mcap,
+}
+
+impl SimFormat {
+    fn from_path(path: &Path) -> Result<Self, CliError> {
+        let name = path.file_name().map(|n| n.to_string_lossy().to_ascii_lowercase());
+        match name {
+            Some(n) if n.ends_with(".csv") || n.ends_with(".csv.gz") => Ok(Self::Csv),
+            Some(n) if n.ends_with(".mcap") => Ok(Self::Mcap),
+            _ => Err(CliError::config(anyhow::anyhow!(
+                "--output {}: name it *.csv, *.csv.gz (compressed magyq-sim CSV) or *.mcap \
+                 (ROS 2 bag)",
+                path.display()
+            ))),
+        }
     }
-    Err(CliError::config(anyhow::anyhow!(
-        "--output {}: the simulation is a CSV, name it *.csv or *.csv.gz (compressed)",
-        path.display()
-    )))
+
+    fn create(self, path: &Path, header: &SimCsvHeader<'_>) -> Result<SimWriter, IoError> {
+        Ok(match self {
+            Self::Csv => SimWriter::Csv(Box::new(SimCsvWriter::create(path, header)?)),
+            Self::Mcap => SimWriter::Mcap(Box::new(SimMcapWriter::create(path, header)?)),
+        })
+    }
+}
+
+/// The writer of the chosen format.
+enum SimWriter {
+    Csv(Box<SimCsvWriter>),
+    Mcap(Box<SimMcapWriter>),
+}
+
+impl SimWriter {
+    fn write_row(&mut self, row: &SimCsvRow) -> Result<(), IoError> {
+        match self {
+            Self::Csv(w) => w.write_row(row),
+            Self::Mcap(w) => w.write_row(row),
+        }
+    }
+
+    fn rows_written(&self) -> u64 {
+        match self {
+            Self::Csv(w) => w.rows_written(),
+            Self::Mcap(w) => w.rows_written(),
+        }
+    }
+
+    fn finish_staged(self) -> Result<Staged, IoError> {
+        match self {
+            Self::Csv(w) => w.finish_staged(),
+            Self::Mcap(w) => w.finish_staged(),
+        }
+    }
 }

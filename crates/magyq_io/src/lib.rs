@@ -40,7 +40,7 @@ pub use estimate_csv::{EstimateCsvHeader, EstimateCsvWriter, EstimateTable, read
 pub use input::{RecordSource, open_input, open_input_with};
 pub use input_spec::{InputSpec, StampSource, SyncPolicy, Topics};
 pub use mcap_in::McapReader;
-pub use mcap_out::{EstimateMcapWriter, McapOutputHeader};
+pub use mcap_out::{EstimateMcapWriter, McapOutputHeader, SimMcapWriter};
 pub use output::{EstimateSink, OutputFormat, OutputHeader, create_output};
 pub use record::{Record, Truth};
 pub use sim_csv::{SimCsvHeader, SimCsvReader, SimCsvRow, SimCsvWriter};

@@ -142,6 +142,15 @@ pub(crate) fn run_from_eval(args: &EvalArgs, spec: &Path) -> Result<(), CliError
 }
 
 pub(crate) fn run(args: &TuneArgs) -> Result<(), CliError> {
+    crate::json_out::check_name(args.json.as_deref())?;
+    if let Some(state) = args.state.as_deref()
+        && !crate::outputs::has_extension(state, &["json"])
+    {
+        return Err(CliError::config(anyhow::anyhow!(
+            "--state {}: the tune state is JSON, name it *.json",
+            state.display()
+        )));
+    }
     let spec = SearchSpec::from_file(&args.search).map_err(tune_err)?;
     let pairs = datasets(args, &spec)?;
     let say = |s: String| {

@@ -31,7 +31,7 @@ pub const TRUTH_CHILD_FRAME: &str = "body_truth";
 /// Version of the `mcap` crate this writer was built against.
 pub const MCAP_CRATE_VERSION: &str = "0.26";
 
-const POSE_SCHEMA: &str = include_str!("schemas/PoseInFrame.json");
+pub(crate) const POSE_SCHEMA: &str = include_str!("schemas/PoseInFrame.json");
 const TF_SCHEMA: &str = include_str!("schemas/FrameTransform.json");
 
 /// Topics and child frame id of one filter's channels.
