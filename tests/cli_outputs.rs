@@ -220,6 +220,13 @@ fn output_paths_are_checked_before_the_run_and_an_existing_output_is_kept() {
     cmd.args(["--input", input, "--json", "no/dir/c.json"]);
     let out = code(&mut cmd, 2);
     assert!(stdout(&out).is_empty(), "{}", stdout(&out));
+    // --json names a JSON file (or -): another extension is refused, nothing is written
+    let mut cmd = magyq();
+    cmd.current_dir(d).args(["compare", "--configs"]).arg(common::config("gyint.toml"));
+    cmd.args(["--input", input, "--json", "c.csv"]);
+    let out = code(&mut cmd, 2);
+    assert!(stderr(&out).contains("c.csv") && stderr(&out).contains("*.json"), "{}", stderr(&out));
+    assert!(!d.join("c.csv").exists());
 }
 
 /// A write that fails after every output was checked (here: a file size limit, so the plot,
