@@ -210,12 +210,24 @@ impl ChannelTable {
         self.delivered[index(role)] += 1;
     }
 
-    /// Messages of the channel bound to `role`: the file's count when known, else those
-    /// delivered so far (a stream without statistics).
+    /// Messages of the channel bound to `role`, when the file's count is known.
     fn bound_messages(&self, role: Role) -> Option<u64> {
         let id = self.bound_ids[index(role)]?;
-        let known = self.seen.iter().find(|s| s.id == id).and_then(|s| s.messages);
-        Some(known.unwrap_or(self.delivered[index(role)]))
+        self.seen.iter().find(|s| s.id == id).and_then(|s| s.messages)
+    }
+
+    /// [`Self::check_complete`] at the end of the data: an IMU topic that delivered nothing
+    /// is an error too (a stream whose counts were not known up front).
+    pub(crate) fn check_end(&self) -> Result<(), String> {
+        self.check_complete()?;
+        match &self.bound[index(Role::Imu)] {
+            Some(imu) if self.delivered[index(Role::Imu)] == 0 => Err(format!(
+                "topic {imu} ({IMU_SCHEMA}) delivered no messages; set [input] topics.imu. \
+                 Channels: {}",
+                self.channel_list()
+            )),
+            _ => Ok(()),
+        }
     }
 
     /// The sensors the bound channels deliver: gyroscope and accelerometer from an IMU topic

@@ -162,7 +162,7 @@ impl McapReader {
             return self
                 .state
                 .table
-                .check_complete()
+                .check_end()
                 .map_err(|reason| IoError::McapTopic { path, reason });
         }
         Ok(())
