@@ -80,6 +80,18 @@ fn validate_accepts_shipped_configs_and_names_a_misspelled_key() {
 }
 
 #[test]
+fn a_size_key_out_of_bounds_is_a_config_error_not_an_allocation() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let bad = dir.path().join("huge.toml");
+    let text = "name = \"x\"\n[filter]\nkind = \"gyint\"\n[filter.init.rest]\nmax_rate_hz = 1e12\n";
+    std::fs::write(&bad, text).expect("write");
+    let out = magyq().arg("validate").arg(&bad).assert().code(2).get_output().clone();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("filter.init.rest.max_rate_hz") && err.contains("huge.toml"), "{err}");
+    assert_eq!(err.lines().count(), 1, "one line: {err}");
+}
+
+#[test]
 fn a_failed_run_leaves_an_existing_output_untouched() {
     let dir = tempfile::tempdir().expect("tempdir");
     let out = dir.path().join("out.csv");
@@ -115,7 +127,8 @@ fn errors_have_exit_codes() {
     magyq().args(["validate", "nope.toml"]).assert().code(2);
     // usage error
     magyq().args(["run", "--bogus"]).assert().code(2);
-    // a 20-row file has no 0.5 s static period with a 30 s timeout... it ends first: ok, all NaN
+    // a 20-row file ends before a 0.5 s static period and the 30 s timeout: never initialised,
+    // a run error, nothing written (tests/cli_input_checks.rs covers every filter)
     let dir = tempfile::tempdir().expect("tempdir");
     let out = dir.path().join("o.csv");
     magyq()
@@ -126,9 +139,8 @@ fn errors_have_exit_codes() {
         .arg("--output")
         .arg(&out)
         .assert()
-        .success();
-    let table = magyq::io::read_estimate_csv(&out).expect("reads");
-    assert_eq!(table.rows.len(), 20);
+        .code(1);
+    assert!(!out.exists());
 }
 
 /// gyint.toml with `extra` appended (an `[input]` table), written to `dir`.

@@ -35,12 +35,13 @@ fn listing(dir: &Path) -> Vec<String> {
     v
 }
 
-/// `magyq run` with gyint, in `cwd`, with the paths as given (relative to `cwd`).
+/// `magyq run` with Madgwick (it starts at the first sample, so the 20-row fixture
+/// initialises), in `cwd`, with the paths as given (relative to `cwd`).
 fn run_in(cwd: &Path, input: &str, output: &str) -> Command {
     let mut cmd = magyq();
     cmd.current_dir(cwd)
         .args(["run", "--config"])
-        .arg(common::config("gyint.toml"))
+        .arg(common::config("madgwick.toml"))
         .args(["--input", input, "--output", output]);
     cmd
 }
@@ -219,6 +220,13 @@ fn output_paths_are_checked_before_the_run_and_an_existing_output_is_kept() {
     cmd.args(["--input", input, "--json", "no/dir/c.json"]);
     let out = code(&mut cmd, 2);
     assert!(stdout(&out).is_empty(), "{}", stdout(&out));
+    // --json names a JSON file (or -): another extension is refused, nothing is written
+    let mut cmd = magyq();
+    cmd.current_dir(d).args(["compare", "--configs"]).arg(common::config("gyint.toml"));
+    cmd.args(["--input", input, "--json", "c.csv"]);
+    let out = code(&mut cmd, 2);
+    assert!(stderr(&out).contains("c.csv") && stderr(&out).contains("*.json"), "{}", stderr(&out));
+    assert!(!d.join("c.csv").exists());
 }
 
 /// A write that fails after every output was checked (here: a file size limit, so the plot,
@@ -239,7 +247,7 @@ fn a_failed_write_publishes_no_output() {
         .args(["-c", script])
         .arg(&bin)
         .args(["run", "--quiet", "--config"])
-        .arg(common::config("gyint.toml"))
+        .arg(common::config("madgwick.toml"))
         .arg("--input")
         .arg(repo(SMALL))
         .args(["--output", "out.csv", "--plot", "run.svg"])
