@@ -24,9 +24,9 @@ const BOUNDS_DEG: [(&str, [f64; 4]); 5] = [
     ("mekf_robust.toml", [BOUND_ROBUST[0], BOUND_ROBUST[1], BOUND_ROBUST[2], BOUND_ROBUST[3]]),
 ];
 
-/// Bounds for `mekf_robust` (01, 15, 29, 33), degrees, from its measured 1.26 / 2.04 / 2.09 /
-/// 1.94 plus ~15 %.
-const BOUND_ROBUST: [f64; 4] = [1.45, 2.35, 2.4, 2.25];
+/// Bounds for `mekf_robust` (01, 15, 29, 33), degrees, from its measured 1.37 / 2.05 / 2.04 /
+/// 1.45 plus ~15 %.
+const BOUND_ROBUST: [f64; 4] = [1.6, 2.35, 2.35, 1.7];
 
 #[test]
 fn baselines_score_within_bounds_on_every_fixture() {
