@@ -138,11 +138,32 @@ fn open_layout(path: &Path, spec: &InputSpec) -> Result<Box<dyn RecordSource>, I
         return Ok(Box::new(MappedCsvReader::open(path, mapping)?));
     }
     let mut src = LineSource::open(path)?;
-    let preamble = read_preamble(&mut src)?;
+    let mut preamble = read_preamble(&mut src)?;
+    // a `sep=;` line: the header is sniffed with its separator read as a comma
+    let separator = src.declared_separator().filter(|&c| c != ',');
+    let original_header = preamble.header.clone();
+    if let Some(sep) = separator {
+        preamble.header = preamble.header.replace(sep, ",");
+    }
+    let comma_only = |layout: &str| {
+        let sep = separator.map(|c| c.escape_default().to_string()).unwrap_or_default();
+        IoError::Header {
+            path: path.to_path_buf(),
+            line: preamble.header_line,
+            reason: format!(
+                "the file declares `sep={sep}`, but the {layout} layout is read comma-separated \
+                 only; save it with ',' as separator or map its columns with [input.csv] \
+                 delimiter = \"{sep}\""
+            ),
+        }
+    };
     if crate::sim_csv::looks_like_sim_csv(&preamble.header) {
+        if separator.is_some() {
+            return Err(comma_only("simulator CSV"));
+        }
         return Ok(Box::new(crate::sim_csv::SimCsvReader::from_preamble(src, &preamble)?));
     }
-    let header = (preamble.header_line, preamble.header.as_str());
+    let header = (preamble.header_line, original_header.as_str());
     match layouts::sniff(&preamble.header) {
         Some(Builtin::Tyrex) => {
             let name = layouts::tyrex::trial_name(&preamble.comments).map_or_else(
@@ -160,9 +181,12 @@ fn open_layout(path: &Path, spec: &InputSpec) -> Result<Box<dyn RecordSource>, I
         None => {}
     }
     if looks_like_broad(&preamble.header) {
+        if separator.is_some() {
+            return Err(comma_only("BROAD"));
+        }
         return Ok(Box::new(BroadReader::from_preamble(src, &preamble)?));
     }
-    let header: String = preamble.header.chars().take(200).collect();
+    let header: String = original_header.chars().take(200).collect();
     Err(IoError::UnknownLayout { path: path.to_path_buf(), header })
 }
 

@@ -29,6 +29,7 @@ mod preamble;
 pub mod publish;
 pub mod record;
 pub mod sim_csv;
+mod spreadsheet;
 pub mod stats;
 pub mod sync;
 pub mod units;

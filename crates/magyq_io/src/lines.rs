@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use flate2::read::MultiGzDecoder;
 
 use crate::error::IoError;
+use crate::spreadsheet::{separator_line, strip_bom};
 
 /// One line of text with where it came from.
 pub(crate) struct Line<'a> {
@@ -16,6 +17,8 @@ pub(crate) struct Line<'a> {
     pub(crate) number: u64,
     /// The text without its terminator.
     pub(crate) text: &'a str,
+    /// The separator a `sep=X` first line declared.
+    pub(crate) separator: Option<char>,
 }
 
 /// Reads a text file line by line into one reused buffer, counting physical lines.
@@ -25,6 +28,7 @@ pub(crate) struct LineSource {
     gzip: bool,
     buf: String,
     line: u64,
+    separator: Option<char>,
 }
 
 impl LineSource {
@@ -38,13 +42,20 @@ impl LineSource {
         } else {
             Box::new(BufReader::new(file))
         };
-        Ok(Self { path: path.to_path_buf(), reader, gzip, buf: String::new(), line: 0 })
+        Ok(Self {
+            path: path.to_path_buf(),
+            reader,
+            gzip,
+            buf: String::new(),
+            line: 0,
+            separator: None,
+        })
     }
 
     /// Reads from any buffered source; `path` names it in errors, `gzip` says whether read
     /// errors are reported as a corrupt gzip stream.
     pub(crate) fn from_reader(path: PathBuf, reader: Box<dyn BufRead + Send>, gzip: bool) -> Self {
-        Self { path, reader, gzip, buf: String::new(), line: 0 }
+        Self { path, reader, gzip, buf: String::new(), line: 0, separator: None }
     }
 
     /// The file being read.
@@ -63,19 +74,46 @@ impl LineSource {
     }
 
     /// Like [`Self::next_line`], with the file and line number alongside the text.
+    ///
+    /// A UTF-8 byte order mark before the first line is dropped, and a first line `sep=X`
+    /// (a spreadsheet's separator declaration) is taken as [`Self::declared_separator`] and
+    /// not returned; line numbers still count it.
     pub(crate) fn next_located(&mut self) -> Result<Option<Line<'_>>, IoError> {
+        if !self.read_raw()? {
+            return Ok(None);
+        }
+        if self.line == 1 {
+            if self.buf.starts_with('\u{feff}') {
+                self.buf = strip_bom(&self.buf).to_owned();
+            }
+            if let Some(sep) = separator_line(&self.buf) {
+                self.separator = Some(sep);
+                if !self.read_raw()? {
+                    return Ok(None);
+                }
+            }
+        }
+        let text = self.buf.strip_suffix('\n').unwrap_or(&self.buf);
+        let text = text.strip_suffix('\r').unwrap_or(text);
+        let separator = self.separator;
+        Ok(Some(Line { path: &self.path, number: self.line, text, separator }))
+    }
+
+    /// The separator a `sep=X` first line declared (known once the first line is read).
+    pub(crate) fn declared_separator(&self) -> Option<char> {
+        self.separator
+    }
+
+    /// Reads the next physical line into the buffer; false at end of file.
+    fn read_raw(&mut self) -> Result<bool, IoError> {
         self.buf.clear();
         self.line += 1;
         match self.reader.read_line(&mut self.buf) {
             Ok(0) => {
                 self.line -= 1;
-                Ok(None)
+                Ok(false)
             }
-            Ok(_) => {
-                let text = self.buf.strip_suffix('\n').unwrap_or(&self.buf);
-                let text = text.strip_suffix('\r').unwrap_or(text);
-                Ok(Some(Line { path: &self.path, number: self.line, text }))
-            }
+            Ok(_) => Ok(true),
             Err(source) => {
                 let path = self.path.clone();
                 let line = self.line;
@@ -116,6 +154,22 @@ mod tests {
         assert_eq!(src.line(), 3);
         assert_eq!(src.next_line()?, None);
         assert_eq!(src.line(), 3);
+        Ok(())
+    }
+
+    #[test]
+    fn a_bom_and_a_separator_line_are_not_data() -> Result<(), Box<dyn std::error::Error>> {
+        let dir = tempfile::tempdir()?;
+        let path = dir.path().join("a.csv");
+        std::fs::File::create(&path)?.write_all("\u{feff}sep=;\r\nt;gx\n1;2\n".as_bytes())?;
+        let mut src = LineSource::open(&path)?;
+        let first = src.next_located()?.map(|l| (l.number, l.text.to_owned()));
+        assert_eq!(first, Some((2, "t;gx".to_owned())));
+        assert_eq!(src.declared_separator(), Some(';'));
+        std::fs::File::create(&path)?.write_all("\u{feff}t,gx\n".as_bytes())?;
+        let mut src = LineSource::open(&path)?;
+        assert_eq!(src.next_line()?, Some("t,gx"));
+        assert_eq!(src.declared_separator(), None);
         Ok(())
     }
 

@@ -73,7 +73,7 @@ impl BroadReader {
 
     /// Reads and converts the next row; `Ok(None)` at end of file.
     fn read_record(&mut self) -> Result<Option<Record>, IoError> {
-        let Some(Line { path, number: line, text }) = self.src.next_located()? else {
+        let Some(Line { path, number: line, text, .. }) = self.src.next_located()? else {
             return Ok(None);
         };
         parse_fields(path, line, text, &self.columns, &mut self.values)?;

@@ -1,5 +1,6 @@
 //! [`MappedCsvReader`]: streams any CSV layout described by a [`CsvMapping`].
 
+use std::borrow::Cow;
 use std::io::BufRead;
 use std::path::{Path, PathBuf};
 
@@ -11,6 +12,7 @@ use super::spec::CsvMapping;
 use crate::error::IoError;
 use crate::lines::{LineSource, is_gzip_name};
 use crate::record::Record;
+use crate::spreadsheet::parse_reason;
 use crate::stats::ReaderStats;
 
 /// Longest field text quoted in an error message.
@@ -63,12 +65,13 @@ impl MappedCsvReader {
         header: (u64, &str),
         layout: &str,
     ) -> Result<Self, IoError> {
+        let mapping = &with_declared_separator(mapping, src.declared_separator());
         let columns = Columns::resolve(src.path(), mapping, Some(header))?;
         Ok(Self::with_columns(src, mapping, columns, layout))
     }
 
     fn start(mut src: LineSource, mapping: &CsvMapping, layout: &str) -> Result<Self, IoError> {
-        let columns = if mapping.header {
+        if mapping.header {
             let (line, header) = loop {
                 let Some(l) = src.next_located()? else {
                     return Err(IoError::Header {
@@ -81,10 +84,11 @@ impl MappedCsvReader {
                     break (l.number, l.text.to_owned());
                 }
             };
-            Columns::resolve(src.path(), mapping, Some((line, &header)))?
-        } else {
-            Columns::resolve(src.path(), mapping, None)?
-        };
+            let mapping = &with_declared_separator(mapping, src.declared_separator());
+            let columns = Columns::resolve(src.path(), mapping, Some((line, &header)))?;
+            return Ok(Self::with_columns(src, mapping, columns, layout));
+        }
+        let columns = Columns::resolve(src.path(), mapping, None)?;
         Ok(Self::with_columns(src, mapping, columns, layout))
     }
 
@@ -134,8 +138,9 @@ impl MappedCsvReader {
             if is_skipped(l.text, &self.comment) {
                 continue;
             }
-            let row =
-                RowCtx { columns: &self.columns, delimiter: self.delimiter, unit: self.time_unit };
+            // without a header, a `sep=` first line is only known after the first read
+            let delimiter = l.separator.unwrap_or(self.delimiter);
+            let row = RowCtx { columns: &self.columns, delimiter, unit: self.time_unit };
             let t = row.parse(l.path, l.number, l.text, &mut self.values)?;
             break (l.number, t);
         };
@@ -163,6 +168,15 @@ impl MappedCsvReader {
         self.prev_t = Some((t_ns, t_s));
         self.stats.count(&record);
         Ok(Some(record))
+    }
+}
+
+/// The mapping with the separator a `sep=X` first line declared: the file's own statement
+/// wins over `delimiter`.
+fn with_declared_separator(m: &CsvMapping, declared: Option<char>) -> Cow<'_, CsvMapping> {
+    match declared {
+        Some(d) if d != m.delimiter => Cow::Owned(CsvMapping { delimiter: d, ..m.clone() }),
+        _ => Cow::Borrowed(m),
     }
 }
 
@@ -206,10 +220,11 @@ impl RowCtx<'_> {
                 && p == pos
             {
                 if slot == Slot::TIME {
-                    t_ns =
-                        parse_time_ns(field, self.unit).map_err(|e| parse_err(slot, field, e))?;
+                    t_ns = parse_time_ns(field, self.unit)
+                        .map_err(|e| parse_err(slot, field, &parse_reason(field, e)))?;
                 } else {
-                    values[slot] = parse_value(field).map_err(|()| parse_err(slot, field, ""))?;
+                    values[slot] = parse_value(field)
+                        .map_err(|()| parse_err(slot, field, &parse_reason(field, "")))?;
                 }
                 k += 1;
             }

@@ -43,7 +43,7 @@ impl std::fmt::Display for ColumnRef {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CsvMapping {
-    /// Field separator. Default `,`.
+    /// Field separator. Default `,`; a `sep=X` first line in the file (spreadsheets) wins.
     #[serde(default = "default_delimiter")]
     pub delimiter: char,
     /// Prefix of comment lines (skipped anywhere in the file). Default `#`; `""` disables.

@@ -107,7 +107,7 @@ impl SimCsvReader {
     }
 
     fn read_record(&mut self) -> Result<Option<Record>, IoError> {
-        let Some(Line { path, number: line, text }) = self.src.next_located()? else {
+        let Some(Line { path, number: line, text, .. }) = self.src.next_located()? else {
             return Ok(None);
         };
         let got = text.bytes().filter(|b| *b == b',').count() + 1;
