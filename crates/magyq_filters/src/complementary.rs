@@ -150,6 +150,14 @@ impl Starter {
         v
     }
 
+    /// `policy` followed by the static window's counters (readings it left out), if any.
+    pub(crate) fn counters(&self, mut policy: Vec<(String, u64)>) -> Vec<(String, u64)> {
+        if let Some(init) = &self.window {
+            policy.extend(init.counters());
+        }
+        policy
+    }
+
     /// Why the filter has not started yet.
     pub(crate) fn not_started_reason(&self) -> String {
         match &self.window {

@@ -141,6 +141,7 @@ impl Filter for GyInt {
 
     fn summary(&self) -> RunSummary {
         let mut counters: Vec<(String, u64)> = self.bad.counters().into();
+        counters.extend(self.init.counters());
         counters.push(("gyro_held".to_owned(), self.gyro_held));
         RunSummary { samples: self.clock.count(), initialised_at: self.initialised_at, counters }
     }

@@ -257,7 +257,9 @@ impl Filter for Madgwick {
         RunSummary {
             samples: self.clock.count(),
             initialised_at: self.initialised_at,
-            counters: self.policy.counters(self.starter.without_magnetometer),
+            counters: self
+                .starter
+                .counters(self.policy.counters(self.starter.without_magnetometer)),
         }
     }
 }

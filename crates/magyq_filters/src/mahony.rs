@@ -225,7 +225,9 @@ impl Filter for Mahony {
         RunSummary {
             samples: self.clock.count(),
             initialised_at: self.initialised_at,
-            counters: self.policy.counters(self.starter.without_magnetometer),
+            counters: self
+                .starter
+                .counters(self.policy.counters(self.starter.without_magnetometer)),
         }
     }
 }

@@ -487,6 +487,7 @@ impl Filter for EkfFilter {
 
     fn summary(&self) -> RunSummary {
         let mut counters: Vec<(String, u64)> = self.bad.counters().into();
+        counters.extend(self.init.counters());
         for (field, g) in [("mag", &self.mag_gap), ("acc", &self.acc_gap)] {
             counters.push((format!("multirate.{field}.bridged"), g.bridged));
             counters.push((format!("multirate.{field}.too_long"), g.too_long));

@@ -365,6 +365,7 @@ impl Filter for QuestFilter {
 
     fn summary(&self) -> RunSummary {
         let mut counters: Vec<(String, u64)> = self.bad.counters().into();
+        counters.extend(self.init.counters());
         let c = &self.counts;
         for (name, v) in [
             ("gyro_held", c.gyro_held),

@@ -4,6 +4,7 @@ use magyq_spec::{KeyPath, SpecError, positive};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
+use crate::init_window::{Means, Readings, RecentReadings};
 use crate::{ImuSample, RestDetector, RestSpec};
 
 /// What to do when no static period is found within `timeout_s`.
@@ -40,14 +41,16 @@ impl InitSpec {
     /// Validates and builds the initializer.
     pub fn build(&self, path: &KeyPath) -> Result<StaticInitializer, SpecError> {
         positive(path, "timeout_s", self.timeout_s)?;
+        let rest = self.rest.build_rest(&path.key("rest"))?;
         Ok(StaticInitializer {
-            rest: self.rest.build_rest(&path.key("rest"))?,
+            recent: RecentReadings::new(rest.window_samples()),
+            rest,
             timeout_s: self.timeout_s,
             on_timeout: self.on_timeout,
             t_first_s: None,
             t_last_s: None,
-            sums: Sums::default(),
             last_mag_b_ut: None,
+            rejected: [0; 2],
         })
     }
 }
@@ -85,17 +88,6 @@ pub enum InitError {
     },
 }
 
-#[derive(Debug, Clone, Copy, Default)]
-struct Sums {
-    t0_s: f64,
-    n: usize,
-    acc: Vector3<f64>,
-    gyro: Vector3<f64>,
-    n_gyro: usize,
-    mag: Vector3<f64>,
-    n_mag: usize,
-}
-
 /// Watches samples until the first static period and returns its means (paper §4.2).
 #[derive(Debug, Clone)]
 pub struct StaticInitializer {
@@ -104,16 +96,24 @@ pub struct StaticInitializer {
     on_timeout: TimeoutPolicy,
     t_first_s: Option<f64>,
     t_last_s: Option<f64>,
-    sums: Sums,
+    /// The readings since the gyroscope became quiet (the newest ones, as many as the rest
+    /// window holds).
+    recent: RecentReadings,
     /// Latest finite magnetometer reading (µT), for [`TimeoutPolicy::UseCurrentSample`].
     last_mag_b_ut: Option<Vector3<f64>>,
+    /// Accelerometer and magnetometer readings the returned window left out.
+    rejected: [u64; 2],
 }
 
 impl StaticInitializer {
     /// Pushes sample `index`; returns the window once a static period is found.
     ///
     /// The means are taken over the samples since the gyroscope became quiet, which include
-    /// the rest window; each sensor over the samples that have its reading.
+    /// the rest window; each sensor over the samples that have its reading. A reading whose
+    /// norm fails the rest detector's Eq 34 test against the period's reference norm (a
+    /// dropped or saturated sample, a magnetic spike) is left out and counted
+    /// ([`Self::rejected`]): the detector's window cannot contain it, the samples before it
+    /// can.
     pub fn push(&mut self, index: u64, s: &ImuSample) -> Result<Option<StaticWindow>, InitError> {
         let t = s.t_s();
         let t_first = *self.t_first_s.get_or_insert(t);
@@ -126,54 +126,53 @@ impl StaticInitializer {
             self.last_mag_b_ut = Some(m);
         }
         if [s.gyro_b, s.acc_b, s.mag_b_ut].iter().flatten().any(|v| !finite(v)) {
-            self.sums = Sums::default();
+            self.recent.clear();
         } else {
-            if self.sums.n == 0 && self.sums.n_gyro == 0 && self.sums.n_mag == 0 {
-                self.sums.t0_s = t;
-            }
-            if let Some(a) = s.acc_b {
-                self.sums.n += 1;
-                self.sums.acc += a;
-            }
-            if let Some(g) = s.gyro_b {
-                self.sums.n_gyro += 1;
-                self.sums.gyro += g;
-            }
-            if let Some(m) = s.mag_b_ut {
-                self.sums.mag += m;
-                self.sums.n_mag += 1;
-            }
+            self.recent.push(Readings { t_s: t, acc: s.acc_b, gyro: s.gyro_b, mag: s.mag_b_ut });
         }
-        if at_rest && self.sums.n > 0 {
-            return Ok(Some(self.window(t, true)));
+        if at_rest {
+            let rest = &self.rest;
+            let m = self.recent.means(|a| rest.accepts_acc(a), |b| rest.accepts_mag(b));
+            if m.n_acc > 0 {
+                self.rejected = [m.rejected_acc as u64, m.rejected_mag as u64];
+                return Ok(Some(window(&m, t, true)));
+            }
         }
         if s.gyro_b.is_some() && !self.rest_gyro_quiet(s) {
-            self.sums = Sums::default();
+            self.recent.clear();
         }
         if t - t_first >= self.timeout_s {
             return match self.on_timeout {
                 TimeoutPolicy::Error => {
                     Err(InitError::Timeout { timeout_s: self.timeout_s, index })
                 }
-                TimeoutPolicy::UseCurrentSample => match s.acc_b {
-                    Some(a) => {
-                        let mag = self.last_mag_b_ut;
-                        self.sums = Sums {
-                            t0_s: t,
-                            n: 1,
-                            acc: a,
-                            gyro: Vector3::zeros(),
-                            n_gyro: 0,
-                            mag: mag.unwrap_or_default(),
-                            n_mag: usize::from(mag.is_some()),
-                        };
-                        Ok(Some(self.window(t, false)))
-                    }
-                    None => Ok(None),
-                },
+                TimeoutPolicy::UseCurrentSample => Ok(s.acc_b.map(|a| {
+                    let m = Means {
+                        t0_s: t,
+                        acc: a,
+                        n_acc: 1,
+                        mag: self.last_mag_b_ut,
+                        ..Means::default()
+                    };
+                    window(&m, t, false)
+                })),
             };
         }
         Ok(None)
+    }
+
+    /// Readings the returned window left out as outliers: `[accelerometer, magnetometer]`
+    /// (zero before a window is returned).
+    pub fn rejected(&self) -> [u64; 2] {
+        self.rejected
+    }
+
+    /// [`Self::rejected`] as summary counters.
+    pub fn counters(&self) -> [(String, u64); 2] {
+        [
+            ("init.rejected_acc".to_owned(), self.rejected[0]),
+            ("init.rejected_mag".to_owned(), self.rejected[1]),
+        ]
     }
 
     /// Why no window was returned so far (for a run that ended before initialisation).
@@ -203,21 +202,17 @@ impl StaticInitializer {
     fn rest_max_gyro(&self) -> f64 {
         self.rest.max_gyro_rad_s()
     }
+}
 
-    fn window(&self, t_s: f64, from_rest: bool) -> StaticWindow {
-        let n = self.sums.n.max(1) as f64;
-        StaticWindow {
-            acc_mean_b: self.sums.acc / n,
-            mag_mean_b_ut: (self.sums.n_mag > 0).then(|| self.sums.mag / self.sums.n_mag as f64),
-            gyro_mean_b: if self.sums.n_gyro > 0 {
-                self.sums.gyro / self.sums.n_gyro as f64
-            } else {
-                Vector3::zeros()
-            },
-            n_samples: self.sums.n,
-            duration_s: t_s - self.sums.t0_s,
-            from_rest,
-        }
+/// The window of means `m`, ending at `t_s`.
+fn window(m: &Means, t_s: f64, from_rest: bool) -> StaticWindow {
+    StaticWindow {
+        acc_mean_b: m.acc,
+        mag_mean_b_ut: m.mag,
+        gyro_mean_b: m.gyro,
+        n_samples: m.n_acc,
+        duration_s: t_s - m.t0_s,
+        from_rest,
     }
 }
 

@@ -7,6 +7,7 @@ pub mod earth_detector;
 pub mod epoch;
 pub mod field_detector;
 pub mod init;
+mod init_window;
 pub mod norm_period;
 pub mod rest;
 pub mod sample;

@@ -1,6 +1,7 @@
 //! Rest detector: the device is still (gyro quiet, specific force and field norms quasi-static).
 
 use magyq_spec::{KeyPath, SpecError, non_negative, positive};
+use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use crate::detector::{Detector, DetectorInput, DetectorSpec};
@@ -70,6 +71,7 @@ impl RestSpec {
             gyro_quiet_since: None,
             periods: 0,
             was_at_rest: false,
+            capacity: cap,
         })
     }
 }
@@ -90,6 +92,7 @@ pub struct RestDetector {
     gyro_quiet_since: Option<f64>,
     periods: u64,
     was_at_rest: bool,
+    capacity: usize,
 }
 
 impl RestDetector {
@@ -98,9 +101,27 @@ impl RestDetector {
         self.spec.window_s
     }
 
+    /// Samples the window can hold (`window_s · max_rate_hz`, rounded up, plus 2).
+    pub fn window_samples(&self) -> usize {
+        self.capacity
+    }
+
     /// Largest gyroscope norm accepted at rest, rad/s.
     pub fn max_gyro_rad_s(&self) -> f64 {
         self.spec.max_gyro_rad_s
+    }
+
+    /// True when the specific force `acc_b` passes Eq 34 against the open period's reference
+    /// norm (|‖a‖ − ξ_ref| < γ2), or when no accelerometer period is open.
+    pub fn accepts_acc(&self, acc_b: &Vector3<f64>) -> bool {
+        within(self.acc.reference_norm(), acc_b, self.spec.acc_gamma2_m_s2)
+    }
+
+    /// As [`Self::accepts_acc`] for the field `mag_b_ut`; true when the magnetometer test is
+    /// disabled (`mag_gamma1_ut = 0`).
+    pub fn accepts_mag(&self, mag_b_ut: &Vector3<f64>) -> bool {
+        self.spec.mag_gamma1_ut <= 0.0
+            || within(self.mag.reference_norm(), mag_b_ut, self.spec.mag_gamma2_ut)
     }
 
     /// Pushes a sample; true when the device is at rest at it (all enabled tests pass and the
@@ -139,6 +160,11 @@ impl RestDetector {
     }
 }
 
+/// |‖v‖ − ξ_ref| < γ2 (Eq 34), true without a reference.
+fn within(reference: Option<f64>, v: &Vector3<f64>, gamma2: f64) -> bool {
+    reference.is_none_or(|xi| (v.norm() - xi).abs() < gamma2)
+}
+
 impl Detector for RestDetector {
     fn name(&self) -> &str {
         "rest"
@@ -167,7 +193,6 @@ impl Detector for RestDetector {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::Vector3;
 
     #[test]
     fn a_huge_rate_is_a_spec_error_not_an_allocation() {
