@@ -8,6 +8,7 @@ use magyq_spec::{KeyPath, SpecError};
 use serde::{Deserialize, Serialize};
 
 use crate::Filter;
+use crate::time_gaps::TimeGapSpec;
 
 /// What every filter spec is built with, from the top of the config.
 #[derive(Debug, Clone, PartialEq)]
@@ -46,6 +47,9 @@ pub struct FilterConfig {
     pub frame: Frame,
     /// The filter and its parts.
     pub filter: Box<dyn FilterSpec>,
+    /// What a step between time stamps longer than `max_s` does (`[time_gaps]`).
+    #[serde(default)]
+    pub time_gaps: TimeGapSpec,
     /// How the input recording maps to sensors (`[input]`: MCAP topics, time stamps, CSV
     /// columns and units); optional, see [`magyq_io::InputSpec`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -118,7 +122,8 @@ impl FilterConfig {
             return Err(SpecError::new(KeyPath::new("name"), "must not be empty"));
         }
         let ctx = BuildContext { name: self.name.clone(), frame: self.frame };
-        self.filter.build(&ctx, &KeyPath::new("filter"))
+        let filter = self.filter.build(&ctx, &KeyPath::new("filter"))?;
+        self.time_gaps.guard(filter, self.filter.as_ref(), &ctx)
     }
 
     /// Parses and builds, naming `file` in errors.

@@ -36,6 +36,22 @@ pub enum FilterError {
         /// This time stamp, ns.
         t_ns: i64,
     },
+    /// A step between time stamps longer than `[time_gaps] max_s`, with `on_gap = "fail"`.
+    #[error(
+        "sample {index}: time jumps by {:.3} s, from t = {:.6} s to t = {:.6} s, more than \
+         time_gaps.max_s = {max_s} s (on_gap = \"fail\"; \"reinitialise\" restarts the filter)",
+        (*t_ns - *t_prev_ns) as f64 * 1e-9, *t_prev_ns as f64 * 1e-9, *t_ns as f64 * 1e-9
+    )]
+    TimeGap {
+        /// Sample index (the first after the gap).
+        index: u64,
+        /// Previous time stamp, ns.
+        t_prev_ns: i64,
+        /// This time stamp, ns.
+        t_ns: i64,
+        /// The limit, s.
+        max_s: f64,
+    },
     /// A sensor the filter needs never delivered, or not when needed.
     #[error("sample {index}: {reason}")]
     MissingSensor {
@@ -55,6 +71,26 @@ pub enum FilterError {
         /// What failed.
         reason: String,
     },
+}
+
+impl FilterError {
+    /// The error with its sample index moved by `offset` (a filter restarted after a gap
+    /// counts its samples from 0).
+    pub fn with_index_offset(self, offset: u64) -> Self {
+        match self {
+            Self::TimeNotIncreasing { index, t_prev_ns, t_ns } => {
+                Self::TimeNotIncreasing { index: index + offset, t_prev_ns, t_ns }
+            }
+            Self::TimeGap { index, t_prev_ns, t_ns, max_s } => {
+                Self::TimeGap { index: index + offset, t_prev_ns, t_ns, max_s }
+            }
+            Self::MissingSensor { index, reason } => {
+                Self::MissingSensor { index: index + offset, reason }
+            }
+            Self::Numerical { index, reason } => Self::Numerical { index: index + offset, reason },
+            Self::Init(reason) => Self::Init(reason),
+        }
+    }
 }
 
 /// An attitude estimator fed one sample at a time. Object safe and `Send`.

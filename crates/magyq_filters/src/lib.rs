@@ -12,6 +12,7 @@ pub mod mahony;
 pub mod pipeline;
 pub mod quest;
 pub mod quest_solver;
+pub mod time_gaps;
 
 pub use config::{BuildContext, ConfigError, FilterConfig, FilterSpec};
 pub use filter::{Estimate, Filter, FilterError, RunSummary, unmet_needs};
@@ -21,3 +22,4 @@ pub use mahony::{Mahony, MahonySpec};
 pub use pipeline::{DetectorsSpec, EkfFilter, EkfSpec};
 pub use quest::{QuestDetectorsSpec, QuestFilter, QuestSpec};
 pub use quest_solver::{Observation, QuestError, QuestSolution, quest};
+pub use time_gaps::{GapPolicy, TimeGapSpec};
