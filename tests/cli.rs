@@ -30,7 +30,7 @@ fn run_writes_the_contract_csv() {
         .assert()
         .success();
     let stdout = String::from_utf8_lossy(&assert.get_output().stdout).to_string();
-    assert!(stdout.contains("BROAD RMSE"), "{stdout}");
+    assert!(stdout.contains("BROAD RMSE over 30140 movement samples"), "{stdout}");
     let text = std::fs::read_to_string(&out).expect("output written");
     let mut lines = text.lines();
     assert_eq!(

@@ -238,9 +238,9 @@ fn print_summary(
     }
     if let Some(s) = &report.score {
         println!(
-            "BROAD RMSE over {} movement samples: total {:.2}°, heading {:.2}°, inclination {:.2}° \
-             ({} without truth, {} before initialisation)",
-            s.n_scored,
+            "{}: total {:.2}°, heading {:.2}°, inclination {:.2}° ({} without truth, {} before \
+             initialisation)",
+            source.score_mask().describe(s.n_scored),
             s.total_rmse_deg,
             s.heading_rmse_deg,
             s.inclination_rmse_deg,

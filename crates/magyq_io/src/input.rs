@@ -15,6 +15,7 @@ use crate::lines::LineSource;
 use crate::mcap_in::{MCAP_MAGIC, McapReader};
 use crate::preamble::read_preamble;
 use crate::record::Record;
+use crate::score_mask::ScoreMask;
 use crate::stats::ReaderStats;
 use crate::sync::ImuSynced;
 
@@ -31,6 +32,11 @@ pub trait RecordSource: Iterator<Item = Result<Record, IoError>> + Send {
     /// Nominal sampling rate stated by the source, Hz, if it states one.
     fn nominal_rate_hz(&self) -> Option<f64> {
         None
+    }
+
+    /// Which samples with truth the metrics count (summaries name it).
+    fn score_mask(&self) -> ScoreMask {
+        ScoreMask::AllWithTruth
     }
 }
 
@@ -58,6 +64,10 @@ impl RecordSource for BroadReader {
     fn nominal_rate_hz(&self) -> Option<f64> {
         Some(self.sampling_rate_hz())
     }
+
+    fn score_mask(&self) -> ScoreMask {
+        ScoreMask::BroadMovement
+    }
 }
 
 impl RecordSource for MappedCsvReader {
@@ -71,6 +81,10 @@ impl RecordSource for MappedCsvReader {
 
     fn sensors(&self) -> Option<SensorSet> {
         Some(MappedCsvReader::sensors(self))
+    }
+
+    fn score_mask(&self) -> ScoreMask {
+        MappedCsvReader::score_mask(self).clone()
     }
 }
 
@@ -127,6 +141,10 @@ impl RecordSource for Box<dyn RecordSource> {
 
     fn nominal_rate_hz(&self) -> Option<f64> {
         (**self).nominal_rate_hz()
+    }
+
+    fn score_mask(&self) -> ScoreMask {
+        (**self).score_mask()
     }
 }
 

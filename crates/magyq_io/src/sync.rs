@@ -87,4 +87,8 @@ impl<S: RecordSource> RecordSource for ImuSynced<S> {
     fn nominal_rate_hz(&self) -> Option<f64> {
         self.inner.nominal_rate_hz()
     }
+
+    fn score_mask(&self) -> crate::ScoreMask {
+        self.inner.score_mask()
+    }
 }

@@ -12,6 +12,7 @@ use super::spec::CsvMapping;
 use crate::error::IoError;
 use crate::lines::{LineSource, is_gzip_name};
 use crate::record::Record;
+use crate::score_mask::ScoreMask;
 use crate::spreadsheet::parse_reason;
 use crate::stats::ReaderStats;
 
@@ -37,6 +38,7 @@ pub struct MappedCsvReader {
     stats: ReaderStats,
     layout: String,
     sensors: SensorSet,
+    score_mask: ScoreMask,
     done: bool,
 }
 
@@ -108,6 +110,7 @@ impl MappedCsvReader {
                 .with(Sensor::Gyroscope, m.gyro.is_some())
                 .with(Sensor::Accelerometer, m.acc.is_some())
                 .with(Sensor::Magnetometer, m.mag.is_some()),
+            score_mask: ScoreMask::of_mapping(m),
             done: false,
         }
     }
@@ -115,6 +118,11 @@ impl MappedCsvReader {
     /// The sensors the mapping has columns for.
     pub fn sensors(&self) -> SensorSet {
         self.sensors
+    }
+
+    /// Which samples with truth the metrics count (from the truth columns' `scored` keys).
+    pub fn score_mask(&self) -> &ScoreMask {
+        &self.score_mask
     }
 
     /// The file being read.

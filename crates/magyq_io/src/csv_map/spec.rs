@@ -57,7 +57,8 @@ pub struct CsvMapping {
     /// Gyroscope columns (x, y, z).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gyro: Option<TriadColumns<GyroUnit>>,
-    /// Accelerometer columns (x, y, z), specific force.
+    /// Accelerometer columns (x, y, z), specific force: +1 g on the up axis at rest (a logger
+    /// that records gravity instead needs `scale = -1.0`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub acc: Option<TriadColumns<AccUnit>>,
     /// Magnetometer columns (x, y, z).
