@@ -22,8 +22,8 @@ pub struct RunArgs {
     /// Filter config (TOML); its optional `[input]` table maps the recording to sensors.
     #[arg(long)]
     pub config: PathBuf,
-    /// Input recording: MCAP (ROS 2 Imu / MagneticField), or CSV / CSV.gz (BROAD, tyrex, x-io
-    /// Fusion, or any layout through `[input.csv]`).
+    /// Input recording: MCAP (ROS 2 Imu / MagneticField) or a ROS 2 bag folder of MCAP files,
+    /// or CSV / CSV.gz (BROAD, tyrex, x-io Fusion, or any layout through `[input.csv]`).
     #[arg(long)]
     pub input: PathBuf,
     /// Output: `.csv` (estimate CSV) or `.mcap` (Foxglove); written to a temporary file and

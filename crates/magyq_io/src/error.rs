@@ -194,6 +194,15 @@ pub enum IoError {
         /// The configured window, s.
         window_s: f64,
     },
+    /// A ROS 2 bag folder that cannot be read as one (no MCAP files, sqlite3 storage, a file
+    /// its metadata lists that is missing, files that overlap in time).
+    #[error("{}: {reason}", path.display())]
+    Bag {
+        /// The folder or file.
+        path: PathBuf,
+        /// What is wrong and what to do.
+        reason: String,
+    },
     /// The `[input]` table is invalid.
     #[error("{0}")]
     InputSpec(magyq_spec::SpecError),

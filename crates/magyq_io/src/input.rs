@@ -6,6 +6,7 @@ use std::path::Path;
 
 use magyq_sensors::SensorSet;
 
+use crate::bag::{BagReader, SQLITE_MAGIC, sqlite_bag_error};
 use crate::broad::{BroadReader, looks_like_broad};
 use crate::csv_map::MappedCsvReader;
 use crate::error::IoError;
@@ -88,6 +89,28 @@ impl RecordSource for MappedCsvReader {
     }
 }
 
+impl RecordSource for BagReader {
+    fn describe(&self) -> String {
+        let [imu, mag] = self.topics();
+        let t = |t: Option<&str>| t.unwrap_or("(not found yet)").to_owned();
+        format!(
+            "ROS 2 bag {} ({} MCAP files; imu: {}, mag: {})",
+            self.path().display(),
+            self.files().len(),
+            t(imu),
+            t(mag)
+        )
+    }
+
+    fn stats(&self) -> ReaderStats {
+        BagReader::stats(self)
+    }
+
+    fn sensors(&self) -> Option<SensorSet> {
+        BagReader::sensors(self)
+    }
+}
+
 impl RecordSource for McapReader {
     fn describe(&self) -> String {
         let [imu, mag] = self.topics();
@@ -112,6 +135,8 @@ pub fn open_input(path: &Path) -> Result<Box<dyn RecordSource>, IoError> {
 /// Opens `path` and returns a reader for its layout.
 ///
 /// - MCAP (the magic bytes, whatever the name): [`McapReader`] with `spec`'s topics and stamps.
+/// - A folder: a ROS 2 bag, its MCAP files in order as one recording ([`BagReader`]).
+/// - An sqlite3 bag (`.db3`, or a folder of them): an error saying how to convert it.
 /// - CSV (plain, or gzip when the name ends in `.gz`): `spec.csv` when set; otherwise the layout
 ///   is recognised from the header line: BROAD, tyrex merged CSV, x-io Fusion sample. An
 ///   unrecognised header is [`IoError::UnknownLayout`].
@@ -149,8 +174,16 @@ impl RecordSource for Box<dyn RecordSource> {
 }
 
 fn open_layout(path: &Path, spec: &InputSpec) -> Result<Box<dyn RecordSource>, IoError> {
-    if is_mcap(path)? {
+    if path.is_dir() {
+        return Ok(Box::new(BagReader::open(path, spec)?));
+    }
+    let magic = file_magic(path)?;
+    let named = |ext: &str| path.extension().is_some_and(|e| e.eq_ignore_ascii_case(ext));
+    if named("mcap") || magic.starts_with(MCAP_MAGIC) {
         return Ok(Box::new(McapReader::open(path, spec)?));
+    }
+    if named("db3") || magic.starts_with(SQLITE_MAGIC) {
+        return Err(sqlite_bag_error(path));
     }
     if let Some(mapping) = &spec.csv {
         return Ok(Box::new(MappedCsvReader::open(path, mapping)?));
@@ -208,20 +241,15 @@ fn open_layout(path: &Path, spec: &InputSpec) -> Result<Box<dyn RecordSource>, I
     Err(IoError::UnknownLayout { path: path.to_path_buf(), header })
 }
 
-/// True when the file is named `*.mcap` or starts with the MCAP magic.
-fn is_mcap(path: &Path) -> Result<bool, IoError> {
-    let named = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("mcap"));
-    let mut f =
+/// The first 16 bytes of the file (fewer if it is shorter).
+fn file_magic(path: &Path) -> Result<Vec<u8>, IoError> {
+    let f =
         File::open(path).map_err(|source| IoError::Open { path: path.to_path_buf(), source })?;
-    let mut magic = [0u8; 8];
-    let mut n = 0;
-    while n < magic.len() {
-        match f.read(&mut magic[n..]) {
-            Ok(0) => break,
-            Ok(k) => n += k,
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-            Err(source) => return Err(IoError::Read { path: path.to_path_buf(), line: 0, source }),
-        }
-    }
-    Ok(named || &magic[..n] == MCAP_MAGIC)
+    let mut magic = Vec::with_capacity(16);
+    f.take(16).read_to_end(&mut magic).map_err(|source| IoError::Read {
+        path: path.to_path_buf(),
+        line: 0,
+        source,
+    })?;
+    Ok(magic)
 }

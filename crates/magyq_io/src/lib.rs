@@ -14,6 +14,7 @@
 //! happen in the readers and nowhere else: every [`Record`] carries SI units (µT for the field),
 //! nanosecond time stamps and a truth quaternion in a stated [`magyq_geometry::Frame`].
 
+pub mod bag;
 pub mod broad;
 pub mod csv_map;
 pub mod error;
@@ -35,6 +36,7 @@ pub mod stats;
 pub mod sync;
 pub mod units;
 
+pub use bag::BagReader;
 pub use broad::BroadReader;
 pub use csv_map::{ColumnRef, CsvMapping, MappedCsvReader};
 pub use error::IoError;

@@ -46,6 +46,21 @@ impl ReaderStats {
         self.missing_truth += u64::from(r.truth.is_none_or(|t| t.q_nav_from_body.is_none()));
     }
 
+    /// Adds the counters of another part of the same recording (a bag's next file).
+    pub(crate) fn add(&mut self, o: &ReaderStats) {
+        self.rows += o.rows;
+        self.missing_gyro += o.missing_gyro;
+        self.missing_acc += o.missing_acc;
+        self.missing_mag += o.missing_mag;
+        self.missing_truth += o.missing_truth;
+        self.messages += o.messages;
+        self.skipped_messages += o.skipped_messages;
+        self.duplicate_readings += o.duplicate_readings;
+        self.flagged_unavailable += o.flagged_unavailable;
+        self.mag_attached_to_imu += o.mag_attached_to_imu;
+        self.mag_superseded += o.mag_superseded;
+    }
+
     /// Named non-zero counters beyond the row counts, for a run summary.
     pub fn policy_counters(&self) -> Vec<(&'static str, u64)> {
         [
