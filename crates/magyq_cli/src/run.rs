@@ -22,8 +22,8 @@ pub struct RunArgs {
     /// Filter config (TOML); its optional `[input]` table maps the recording to sensors.
     #[arg(long)]
     pub config: PathBuf,
-    /// Input recording: MCAP (ROS 2 Imu / MagneticField), or CSV / CSV.gz (BROAD, tyrex, x-io
-    /// Fusion, or any layout through `[input.csv]`).
+    /// Input recording: MCAP (ROS 2 Imu / MagneticField) or a ROS 2 bag folder of MCAP files,
+    /// or CSV / CSV.gz (BROAD, tyrex, x-io Fusion, or any layout through `[input.csv]`).
     #[arg(long)]
     pub input: PathBuf,
     /// Output: `.csv` (estimate CSV) or `.mcap` (Foxglove); written to a temporary file and
@@ -238,9 +238,9 @@ fn print_summary(
     }
     if let Some(s) = &report.score {
         println!(
-            "BROAD RMSE over {} movement samples: total {:.2}°, heading {:.2}°, inclination {:.2}° \
-             ({} without truth, {} before initialisation)",
-            s.n_scored,
+            "{}: total {:.2}°, heading {:.2}°, inclination {:.2}° ({} without truth, {} before \
+             initialisation)",
+            source.score_mask().describe(s.n_scored),
             s.total_rmse_deg,
             s.heading_rmse_deg,
             s.inclination_rmse_deg,

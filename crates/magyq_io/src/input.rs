@@ -6,6 +6,7 @@ use std::path::Path;
 
 use magyq_sensors::SensorSet;
 
+use crate::bag::{BagReader, SQLITE_MAGIC, sqlite_bag_error};
 use crate::broad::{BroadReader, looks_like_broad};
 use crate::csv_map::MappedCsvReader;
 use crate::error::IoError;
@@ -15,6 +16,7 @@ use crate::lines::LineSource;
 use crate::mcap_in::{MCAP_MAGIC, McapReader};
 use crate::preamble::read_preamble;
 use crate::record::Record;
+use crate::score_mask::ScoreMask;
 use crate::stats::ReaderStats;
 use crate::sync::ImuSynced;
 
@@ -31,6 +33,11 @@ pub trait RecordSource: Iterator<Item = Result<Record, IoError>> + Send {
     /// Nominal sampling rate stated by the source, Hz, if it states one.
     fn nominal_rate_hz(&self) -> Option<f64> {
         None
+    }
+
+    /// Which samples with truth the metrics count (summaries name it).
+    fn score_mask(&self) -> ScoreMask {
+        ScoreMask::AllWithTruth
     }
 }
 
@@ -58,6 +65,10 @@ impl RecordSource for BroadReader {
     fn nominal_rate_hz(&self) -> Option<f64> {
         Some(self.sampling_rate_hz())
     }
+
+    fn score_mask(&self) -> ScoreMask {
+        ScoreMask::BroadMovement
+    }
 }
 
 impl RecordSource for MappedCsvReader {
@@ -71,6 +82,32 @@ impl RecordSource for MappedCsvReader {
 
     fn sensors(&self) -> Option<SensorSet> {
         Some(MappedCsvReader::sensors(self))
+    }
+
+    fn score_mask(&self) -> ScoreMask {
+        MappedCsvReader::score_mask(self).clone()
+    }
+}
+
+impl RecordSource for BagReader {
+    fn describe(&self) -> String {
+        let [imu, mag] = self.topics();
+        let t = |t: Option<&str>| t.unwrap_or("(not found yet)").to_owned();
+        format!(
+            "ROS 2 bag {} ({} MCAP files; imu: {}, mag: {})",
+            self.path().display(),
+            self.files().len(),
+            t(imu),
+            t(mag)
+        )
+    }
+
+    fn stats(&self) -> ReaderStats {
+        BagReader::stats(self)
+    }
+
+    fn sensors(&self) -> Option<SensorSet> {
+        BagReader::sensors(self)
     }
 }
 
@@ -98,6 +135,8 @@ pub fn open_input(path: &Path) -> Result<Box<dyn RecordSource>, IoError> {
 /// Opens `path` and returns a reader for its layout.
 ///
 /// - MCAP (the magic bytes, whatever the name): [`McapReader`] with `spec`'s topics and stamps.
+/// - A folder: a ROS 2 bag, its MCAP files in order as one recording ([`BagReader`]).
+/// - An sqlite3 bag (`.db3`, or a folder of them): an error saying how to convert it.
 /// - CSV (plain, or gzip when the name ends in `.gz`): `spec.csv` when set; otherwise the layout
 ///   is recognised from the header line: BROAD, tyrex merged CSV, x-io Fusion sample. An
 ///   unrecognised header is [`IoError::UnknownLayout`].
@@ -128,21 +167,54 @@ impl RecordSource for Box<dyn RecordSource> {
     fn nominal_rate_hz(&self) -> Option<f64> {
         (**self).nominal_rate_hz()
     }
+
+    fn score_mask(&self) -> ScoreMask {
+        (**self).score_mask()
+    }
 }
 
 fn open_layout(path: &Path, spec: &InputSpec) -> Result<Box<dyn RecordSource>, IoError> {
-    if is_mcap(path)? {
+    if path.is_dir() {
+        return Ok(Box::new(BagReader::open(path, spec)?));
+    }
+    let magic = file_magic(path)?;
+    let named = |ext: &str| path.extension().is_some_and(|e| e.eq_ignore_ascii_case(ext));
+    if named("mcap") || magic.starts_with(MCAP_MAGIC) {
         return Ok(Box::new(McapReader::open(path, spec)?));
+    }
+    if named("db3") || magic.starts_with(SQLITE_MAGIC) {
+        return Err(sqlite_bag_error(path));
     }
     if let Some(mapping) = &spec.csv {
         return Ok(Box::new(MappedCsvReader::open(path, mapping)?));
     }
     let mut src = LineSource::open(path)?;
-    let preamble = read_preamble(&mut src)?;
+    let mut preamble = read_preamble(&mut src)?;
+    // a `sep=;` line: the header is sniffed with its separator read as a comma
+    let separator = src.declared_separator().filter(|&c| c != ',');
+    let original_header = preamble.header.clone();
+    if let Some(sep) = separator {
+        preamble.header = preamble.header.replace(sep, ",");
+    }
+    let comma_only = |layout: &str| {
+        let sep = separator.map(|c| c.escape_default().to_string()).unwrap_or_default();
+        IoError::Header {
+            path: path.to_path_buf(),
+            line: preamble.header_line,
+            reason: format!(
+                "the file declares `sep={sep}`, but the {layout} layout is read comma-separated \
+                 only; save it with ',' as separator or map its columns with [input.csv] \
+                 delimiter = \"{sep}\""
+            ),
+        }
+    };
     if crate::sim_csv::looks_like_sim_csv(&preamble.header) {
+        if separator.is_some() {
+            return Err(comma_only("simulator CSV"));
+        }
         return Ok(Box::new(crate::sim_csv::SimCsvReader::from_preamble(src, &preamble)?));
     }
-    let header = (preamble.header_line, preamble.header.as_str());
+    let header = (preamble.header_line, original_header.as_str());
     match layouts::sniff(&preamble.header) {
         Some(Builtin::Tyrex) => {
             let name = layouts::tyrex::trial_name(&preamble.comments).map_or_else(
@@ -160,26 +232,24 @@ fn open_layout(path: &Path, spec: &InputSpec) -> Result<Box<dyn RecordSource>, I
         None => {}
     }
     if looks_like_broad(&preamble.header) {
+        if separator.is_some() {
+            return Err(comma_only("BROAD"));
+        }
         return Ok(Box::new(BroadReader::from_preamble(src, &preamble)?));
     }
-    let header: String = preamble.header.chars().take(200).collect();
+    let header: String = original_header.chars().take(200).collect();
     Err(IoError::UnknownLayout { path: path.to_path_buf(), header })
 }
 
-/// True when the file is named `*.mcap` or starts with the MCAP magic.
-fn is_mcap(path: &Path) -> Result<bool, IoError> {
-    let named = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("mcap"));
-    let mut f =
+/// The first 16 bytes of the file (fewer if it is shorter).
+fn file_magic(path: &Path) -> Result<Vec<u8>, IoError> {
+    let f =
         File::open(path).map_err(|source| IoError::Open { path: path.to_path_buf(), source })?;
-    let mut magic = [0u8; 8];
-    let mut n = 0;
-    while n < magic.len() {
-        match f.read(&mut magic[n..]) {
-            Ok(0) => break,
-            Ok(k) => n += k,
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-            Err(source) => return Err(IoError::Read { path: path.to_path_buf(), line: 0, source }),
-        }
-    }
-    Ok(named || &magic[..n] == MCAP_MAGIC)
+    let mut magic = Vec::with_capacity(16);
+    f.take(16).read_to_end(&mut magic).map_err(|source| IoError::Read {
+        path: path.to_path_buf(),
+        line: 0,
+        source,
+    })?;
+    Ok(magic)
 }

@@ -14,6 +14,7 @@
 //! happen in the readers and nowhere else: every [`Record`] carries SI units (µT for the field),
 //! nanosecond time stamps and a truth quaternion in a stated [`magyq_geometry::Frame`].
 
+pub mod bag;
 pub mod broad;
 pub mod csv_map;
 pub mod error;
@@ -28,11 +29,14 @@ pub mod output;
 mod preamble;
 pub mod publish;
 pub mod record;
+pub mod score_mask;
 pub mod sim_csv;
+mod spreadsheet;
 pub mod stats;
 pub mod sync;
 pub mod units;
 
+pub use bag::BagReader;
 pub use broad::BroadReader;
 pub use csv_map::{ColumnRef, CsvMapping, MappedCsvReader};
 pub use error::IoError;
@@ -43,6 +47,7 @@ pub use mcap_in::McapReader;
 pub use mcap_out::{EstimateMcapWriter, McapOutputHeader, SimMcapWriter};
 pub use output::{EstimateSink, OutputFormat, OutputHeader, create_output};
 pub use record::{Record, Truth};
+pub use score_mask::ScoreMask;
 pub use sim_csv::{SimCsvHeader, SimCsvReader, SimCsvRow, SimCsvWriter};
 pub use stats::ReaderStats;
 pub use sync::ImuSynced;

@@ -1,5 +1,6 @@
 //! [`MappedCsvReader`]: streams any CSV layout described by a [`CsvMapping`].
 
+use std::borrow::Cow;
 use std::io::BufRead;
 use std::path::{Path, PathBuf};
 
@@ -11,6 +12,8 @@ use super::spec::CsvMapping;
 use crate::error::IoError;
 use crate::lines::{LineSource, is_gzip_name};
 use crate::record::Record;
+use crate::score_mask::ScoreMask;
+use crate::spreadsheet::parse_reason;
 use crate::stats::ReaderStats;
 
 /// Longest field text quoted in an error message.
@@ -35,6 +38,7 @@ pub struct MappedCsvReader {
     stats: ReaderStats,
     layout: String,
     sensors: SensorSet,
+    score_mask: ScoreMask,
     done: bool,
 }
 
@@ -63,12 +67,13 @@ impl MappedCsvReader {
         header: (u64, &str),
         layout: &str,
     ) -> Result<Self, IoError> {
+        let mapping = &with_declared_separator(mapping, src.declared_separator());
         let columns = Columns::resolve(src.path(), mapping, Some(header))?;
         Ok(Self::with_columns(src, mapping, columns, layout))
     }
 
     fn start(mut src: LineSource, mapping: &CsvMapping, layout: &str) -> Result<Self, IoError> {
-        let columns = if mapping.header {
+        if mapping.header {
             let (line, header) = loop {
                 let Some(l) = src.next_located()? else {
                     return Err(IoError::Header {
@@ -81,10 +86,11 @@ impl MappedCsvReader {
                     break (l.number, l.text.to_owned());
                 }
             };
-            Columns::resolve(src.path(), mapping, Some((line, &header)))?
-        } else {
-            Columns::resolve(src.path(), mapping, None)?
-        };
+            let mapping = &with_declared_separator(mapping, src.declared_separator());
+            let columns = Columns::resolve(src.path(), mapping, Some((line, &header)))?;
+            return Ok(Self::with_columns(src, mapping, columns, layout));
+        }
+        let columns = Columns::resolve(src.path(), mapping, None)?;
         Ok(Self::with_columns(src, mapping, columns, layout))
     }
 
@@ -104,6 +110,7 @@ impl MappedCsvReader {
                 .with(Sensor::Gyroscope, m.gyro.is_some())
                 .with(Sensor::Accelerometer, m.acc.is_some())
                 .with(Sensor::Magnetometer, m.mag.is_some()),
+            score_mask: ScoreMask::of_mapping(m),
             done: false,
         }
     }
@@ -111,6 +118,11 @@ impl MappedCsvReader {
     /// The sensors the mapping has columns for.
     pub fn sensors(&self) -> SensorSet {
         self.sensors
+    }
+
+    /// Which samples with truth the metrics count (from the truth columns' `scored` keys).
+    pub fn score_mask(&self) -> &ScoreMask {
+        &self.score_mask
     }
 
     /// The file being read.
@@ -134,8 +146,9 @@ impl MappedCsvReader {
             if is_skipped(l.text, &self.comment) {
                 continue;
             }
-            let row =
-                RowCtx { columns: &self.columns, delimiter: self.delimiter, unit: self.time_unit };
+            // without a header, a `sep=` first line is only known after the first read
+            let delimiter = l.separator.unwrap_or(self.delimiter);
+            let row = RowCtx { columns: &self.columns, delimiter, unit: self.time_unit };
             let t = row.parse(l.path, l.number, l.text, &mut self.values)?;
             break (l.number, t);
         };
@@ -163,6 +176,15 @@ impl MappedCsvReader {
         self.prev_t = Some((t_ns, t_s));
         self.stats.count(&record);
         Ok(Some(record))
+    }
+}
+
+/// The mapping with the separator a `sep=X` first line declared: the file's own statement
+/// wins over `delimiter`.
+fn with_declared_separator(m: &CsvMapping, declared: Option<char>) -> Cow<'_, CsvMapping> {
+    match declared {
+        Some(d) if d != m.delimiter => Cow::Owned(CsvMapping { delimiter: d, ..m.clone() }),
+        _ => Cow::Borrowed(m),
     }
 }
 
@@ -206,10 +228,11 @@ impl RowCtx<'_> {
                 && p == pos
             {
                 if slot == Slot::TIME {
-                    t_ns =
-                        parse_time_ns(field, self.unit).map_err(|e| parse_err(slot, field, e))?;
+                    t_ns = parse_time_ns(field, self.unit)
+                        .map_err(|e| parse_err(slot, field, &parse_reason(field, e)))?;
                 } else {
-                    values[slot] = parse_value(field).map_err(|()| parse_err(slot, field, ""))?;
+                    values[slot] = parse_value(field)
+                        .map_err(|()| parse_err(slot, field, &parse_reason(field, "")))?;
                 }
                 k += 1;
             }

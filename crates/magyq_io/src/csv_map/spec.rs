@@ -43,7 +43,7 @@ impl std::fmt::Display for ColumnRef {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CsvMapping {
-    /// Field separator. Default `,`.
+    /// Field separator. Default `,`; a `sep=X` first line in the file (spreadsheets) wins.
     #[serde(default = "default_delimiter")]
     pub delimiter: char,
     /// Prefix of comment lines (skipped anywhere in the file). Default `#`; `""` disables.
@@ -57,7 +57,8 @@ pub struct CsvMapping {
     /// Gyroscope columns (x, y, z).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gyro: Option<TriadColumns<GyroUnit>>,
-    /// Accelerometer columns (x, y, z), specific force.
+    /// Accelerometer columns (x, y, z), specific force: +1 g on the up axis at rest (a logger
+    /// that records gravity instead needs `scale = -1.0`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub acc: Option<TriadColumns<AccUnit>>,
     /// Magnetometer columns (x, y, z).
