@@ -4,44 +4,27 @@
 
 mod common;
 
-use std::collections::BTreeMap;
-use std::io::BufWriter;
 use std::path::Path;
 
 use assert_cmd::Command;
 use common::cli::{code, stderr};
+use common::json_mcap::JsonMcap;
 
 /// A JSON MCAP with IMU and magnetometer messages at rest, 100 Hz, samples `range`.
 fn write_bag_file(path: &Path, range: std::ops::Range<u32>) {
-    let file = std::fs::File::create(path).expect("create");
-    let mut w = mcap::WriteOptions::new().create(BufWriter::new(file)).expect("writer");
-    let none = BTreeMap::new();
-    let imu_schema = w.add_schema("sensor_msgs/msg/Imu", "jsonschema", b"{}").expect("schema");
-    let mag_schema = w.add_schema("sensor_msgs/msg/MagneticField", "jsonschema", b"{}").expect("s");
-    let imu = w.add_channel(imu_schema, "/imu", "json", &none).expect("channel");
-    let mag = w.add_channel(mag_schema, "/imu/mag", "json", &none).expect("channel");
+    let mut w = JsonMcap::create(path);
+    let imu = w.channel("/imu", "sensor_msgs/msg/Imu");
+    let mag = w.channel("/imu/mag", "sensor_msgs/msg/MagneticField");
     for k in range {
         let t = 1_000_000_000 + u64::from(k) * 10_000_000;
-        let stamp = format!("{{\"sec\":{},\"nanosec\":{}}}", t / 1_000_000_000, t % 1_000_000_000);
         let mx = 2e-5 + if k % 2 == 0 { 1e-10 } else { -1e-10 };
-        let m = format!(
-            "{{\"header\":{{\"stamp\":{stamp}}},\"magnetic_field\":{{\"x\":{mx},\"y\":1e-6,\"z\":4e-5}}}}"
-        );
-        let i = format!(
-            "{{\"header\":{{\"stamp\":{stamp}}},\"angular_velocity\":{{\"x\":0.001,\"y\":0,\"z\":0}},\
-             \"linear_acceleration\":{{\"x\":0.3,\"y\":0,\"z\":9.8}}}}"
-        );
-        for (channel, body) in [(imu, i), (mag, m)] {
-            let h = mcap::records::MessageHeader {
-                channel_id: channel,
-                sequence: k,
-                log_time: t,
-                publish_time: t,
-            };
-            w.write_to_known_channel(&h, body.as_bytes()).expect("message");
-        }
+        let m = format!("\"magnetic_field\":{{\"x\":{mx},\"y\":1e-6,\"z\":4e-5}}");
+        let i = "\"angular_velocity\":{\"x\":0.001,\"y\":0,\"z\":0},\
+                 \"linear_acceleration\":{\"x\":0.3,\"y\":0,\"z\":9.8}";
+        w.message(imu, k, t, i);
+        w.message(mag, k, t, &m);
     }
-    w.finish().expect("finish");
+    w.finish();
 }
 
 fn run(input: &Path, output: &Path) -> Command {

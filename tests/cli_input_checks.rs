@@ -5,12 +5,11 @@
 
 mod common;
 
-use std::collections::BTreeMap;
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 use assert_cmd::Command;
 use common::cli::{code, stderr};
+use common::json_mcap::JsonMcap;
 
 fn magyq() -> Command {
     Command::cargo_bin("magyq").expect("binary built")
@@ -32,33 +31,15 @@ fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
 /// A JSON bag: 300 magnetometer messages on `/imu/mag` and 300 messages on `/imu` with
 /// `imu_schema`.
 fn bag_with_odd_imu(path: &Path, imu_schema: &str) {
-    let file = std::fs::File::create(path).expect("create");
-    let mut w = mcap::WriteOptions::new().create(BufWriter::new(file)).expect("writer");
-    let none = BTreeMap::new();
-    let mag_schema = w.add_schema("sensor_msgs/msg/MagneticField", "jsonschema", b"{}").expect("s");
-    let imu_schema = w.add_schema(imu_schema, "jsonschema", b"{}").expect("schema");
-    let mag = w.add_channel(mag_schema, "/imu/mag", "json", &none).expect("channel");
-    let imu = w.add_channel(imu_schema, "/imu", "json", &none).expect("channel");
+    let mut w = JsonMcap::create(path);
+    let mag = w.channel("/imu/mag", "sensor_msgs/msg/MagneticField");
+    let imu = w.channel("/imu", imu_schema);
     for k in 0..300u32 {
         let t = 1_000_000_000 + u64::from(k) * 10_000_000;
-        let stamp = format!("{{\"sec\":{},\"nanosec\":{}}}", t / 1_000_000_000, t % 1_000_000_000);
-        let m = format!(
-            "{{\"header\":{{\"stamp\":{stamp}}},\"magnetic_field\":{{\"x\":2e-5,\"y\":0,\"z\":4e-5}}}}"
-        );
-        let v = format!(
-            "{{\"header\":{{\"stamp\":{stamp}}},\"vector\":{{\"x\":0,\"y\":0,\"z\":9.8}}}}"
-        );
-        for (channel, body) in [(mag, m), (imu, v)] {
-            let h = mcap::records::MessageHeader {
-                channel_id: channel,
-                sequence: k,
-                log_time: t,
-                publish_time: t,
-            };
-            w.write_to_known_channel(&h, body.as_bytes()).expect("message");
-        }
+        w.message(mag, k, t, "\"magnetic_field\":{\"x\":2e-5,\"y\":0,\"z\":4e-5}");
+        w.message(imu, k, t, "\"vector\":{\"x\":0,\"y\":0,\"z\":9.8}");
     }
-    w.finish().expect("finish");
+    w.finish();
 }
 
 #[test]

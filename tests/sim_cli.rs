@@ -15,6 +15,22 @@ fn scenario(dir: &std::path::Path, body: &str) -> std::path::PathBuf {
     p
 }
 
+/// `magyq run` of configs/gyint.toml on `input` into `est` (must succeed); its stdout.
+fn run_gyint(input: &std::path::Path, est: &std::path::Path) -> String {
+    let config = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/gyint.toml");
+    let assert = Command::cargo_bin("magyq")
+        .unwrap()
+        .args(["run", "--config"])
+        .arg(&config)
+        .arg("--input")
+        .arg(input)
+        .arg("--output")
+        .arg(est)
+        .assert()
+        .success();
+    String::from_utf8_lossy(&assert.get_output().stdout).into_owned()
+}
+
 #[test]
 fn simulate_then_run() {
     let dir = tempfile::tempdir().unwrap();
@@ -33,18 +49,7 @@ fn simulate_then_run() {
     let text = String::from_utf8_lossy(&assert.get_output().stdout).into_owned();
     assert!(text.contains("samples at 100 Hz") && text.contains("ADIS16488"), "{text}");
     let est = dir.path().join("est.csv");
-    let config = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/gyint.toml");
-    let assert = Command::cargo_bin("magyq")
-        .unwrap()
-        .args(["run", "--config"])
-        .arg(&config)
-        .arg("--input")
-        .arg(&out)
-        .arg("--output")
-        .arg(&est)
-        .assert()
-        .success();
-    let text = String::from_utf8_lossy(&assert.get_output().stdout).into_owned();
+    let text = run_gyint(&out, &est);
     assert!(text.contains("magyq-sim CSV") && text.contains("RMSE"), "{text}");
     assert!(est.exists());
 }
@@ -114,18 +119,7 @@ fn simulate_to_mcap_writes_a_ros2_bag_that_run_reads_with_the_default_mapping() 
         assert!((b.sample.mag_b_ut.unwrap() - c.sample.mag_b_ut.unwrap()).norm() < 1e-9);
     }
     let est = dir.path().join("est.csv");
-    let config = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/gyint.toml");
-    let assert = Command::cargo_bin("magyq")
-        .unwrap()
-        .args(["run", "--config"])
-        .arg(&config)
-        .arg("--input")
-        .arg(&bag)
-        .arg("--output")
-        .arg(&est)
-        .assert()
-        .success();
-    let text = String::from_utf8_lossy(&assert.get_output().stdout).into_owned();
+    let text = run_gyint(&bag, &est);
     assert!(text.contains("imu: /imu/data") && text.contains("initialised at sample"), "{text}");
 }
 

@@ -40,4 +40,5 @@ pub fn score_config_on_fixture(config_name: &str, trial: &str) -> BroadScore {
     run_toml_on_fixture(&text, trial).score.unwrap_or_else(|| panic!("{trial} has truth"))
 }
 pub mod cli;
+pub mod json_mcap;
 pub mod sim;

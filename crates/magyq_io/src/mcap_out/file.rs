@@ -70,7 +70,7 @@ impl FilterTopics {
     }
 }
 
-type Mcap = mcap::Writer<BufWriter<NamedTempFile>>;
+pub(super) type Mcap = mcap::Writer<BufWriter<NamedTempFile>>;
 
 /// The channels and counters of one filter.
 pub(crate) struct Stream {
@@ -112,6 +112,24 @@ pub(crate) struct McapFile {
     pub streams: Vec<Stream>,
 }
 
+/// A zstd-compressed MCAP writer on a temporary file beside `path`, naming magyq `version` as
+/// its library and with `profile` (e.g. "ros2") when given.
+pub(super) fn open_temporary(
+    path: &Path,
+    version: &str,
+    profile: Option<&str>,
+) -> Result<Mcap, IoError> {
+    let tmp = temp_file_for(path)?;
+    let mut options = mcap::WriteOptions::new().compression(Some(mcap::Compression::Zstd));
+    if let Some(p) = profile {
+        options = options.profile(p);
+    }
+    options
+        .library(format!("magyq {version} (mcap crate {MCAP_CRATE_VERSION})"))
+        .create(BufWriter::new(tmp))
+        .map_err(|e| IoError::Write { path: path.to_path_buf(), source: std::io::Error::other(e) })
+}
+
 pub(crate) fn meta(pairs: &[(&str, &str)]) -> BTreeMap<String, String> {
     pairs.iter().map(|(k, v)| ((*k).to_owned(), (*v).to_owned())).collect()
 }
@@ -129,12 +147,7 @@ impl McapFile {
             path: path.clone(),
             source: std::io::Error::other(e),
         };
-        let tmp = temp_file_for(&path)?;
-        let mut w = mcap::WriteOptions::new()
-            .compression(Some(mcap::Compression::Zstd))
-            .library(format!("magyq {version} (mcap crate {MCAP_CRATE_VERSION})"))
-            .create(BufWriter::new(tmp))
-            .map_err(err)?;
+        let mut w = open_temporary(&path, version, None)?;
         let pose_schema = w
             .add_schema("foxglove.PoseInFrame", "jsonschema", POSE_SCHEMA.as_bytes())
             .map_err(err)?;

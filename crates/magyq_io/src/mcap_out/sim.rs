@@ -7,19 +7,17 @@
 //! [`SIM_TIME_OFFSET_NS`] (stated in the `magyq.simulation` metadata).
 
 use std::collections::BTreeMap;
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 use mcap::records::{MessageHeader, Metadata};
 use nalgebra::Vector3;
 use serde::Serialize;
-use tempfile::NamedTempFile;
 
-use super::file::{MCAP_CRATE_VERSION, POSE_SCHEMA, TRUTH_TOPIC, meta};
+use super::file::{Mcap, POSE_SCHEMA, TRUTH_TOPIC, meta, open_temporary};
 use super::json;
 use crate::error::IoError;
 use crate::mcap_in::ros2::{IMU_MSG_DEFINITION, IMU_SCHEMA, MAG_MSG_DEFINITION, MAG_SCHEMA};
-use crate::publish::{Staged, temp_file_for};
+use crate::publish::Staged;
 use crate::sim_csv::{SimCsvHeader, SimCsvRow};
 
 /// Topic of the simulated gyroscope and accelerometer.
@@ -88,8 +86,6 @@ fn vec3(v: Option<Vector3<f64>>, scale: f64) -> Vec3 {
     Vec3 { x: v[0], y: v[1], z: v[2] }
 }
 
-type Mcap = mcap::Writer<BufWriter<NamedTempFile>>;
-
 /// Writer of a simulated recording as MCAP, through a temporary file staged at
 /// [`Self::finish_staged`]; dropped before, the target stays as it was.
 pub struct SimMcapWriter {
@@ -113,13 +109,7 @@ impl SimMcapWriter {
             path: path.clone(),
             source: std::io::Error::other(e),
         };
-        let tmp = temp_file_for(&path)?;
-        let mut w = mcap::WriteOptions::new()
-            .compression(Some(mcap::Compression::Zstd))
-            .profile("ros2")
-            .library(format!("magyq {} (mcap crate {MCAP_CRATE_VERSION})", header.version))
-            .create(BufWriter::new(tmp))
-            .map_err(err)?;
+        let mut w = open_temporary(&path, header.version, Some("ros2"))?;
         let none = BTreeMap::new();
         let imu_schema =
             w.add_schema(IMU_SCHEMA, "ros2msg", IMU_MSG_DEFINITION.as_bytes()).map_err(err)?;

@@ -1,0 +1,44 @@
+//! Small JSON-encoded MCAP files for CLI tests: channels by topic and schema name, messages
+//! with a ROS 2 header stamp.
+#![allow(clippy::expect_used)]
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::Path;
+
+/// An MCAP being written with JSON message encoding.
+pub struct JsonMcap {
+    writer: mcap::Writer<BufWriter<File>>,
+}
+
+impl JsonMcap {
+    pub fn create(path: &Path) -> Self {
+        let file = File::create(path).expect("create");
+        Self { writer: mcap::WriteOptions::new().create(BufWriter::new(file)).expect("writer") }
+    }
+
+    /// A channel on `topic` with schema `schema` (JSON encoding); returns its id.
+    pub fn channel(&mut self, topic: &str, schema: &str) -> u16 {
+        let s = self.writer.add_schema(schema, "jsonschema", b"{}").expect("schema");
+        self.writer.add_channel(s, topic, "json", &BTreeMap::new()).expect("channel")
+    }
+
+    /// One message logged at `t_ns`: `{"header":{"stamp":…},<fields>}`.
+    pub fn message(&mut self, channel: u16, sequence: u32, t_ns: u64, fields: &str) {
+        let stamp =
+            format!("{{\"sec\":{},\"nanosec\":{}}}", t_ns / 1_000_000_000, t_ns % 1_000_000_000);
+        let body = format!("{{\"header\":{{\"stamp\":{stamp}}},{fields}}}");
+        let h = mcap::records::MessageHeader {
+            channel_id: channel,
+            sequence,
+            log_time: t_ns,
+            publish_time: t_ns,
+        };
+        self.writer.write_to_known_channel(&h, body.as_bytes()).expect("message");
+    }
+
+    pub fn finish(mut self) {
+        self.writer.finish().expect("finish");
+    }
+}
