@@ -15,6 +15,30 @@ fn scenario(dir: &std::path::Path, body: &str) -> std::path::PathBuf {
     p
 }
 
+/// `magyq simulate --quiet` of `scenario` into `output` (must succeed).
+fn simulate(scenario: &std::path::Path, output: &std::path::Path) {
+    Command::cargo_bin("magyq")
+        .unwrap()
+        .args(["simulate", "--quiet", "--scenario"])
+        .arg(scenario)
+        .arg("--output")
+        .arg(output)
+        .assert()
+        .success();
+}
+
+/// `magyq simulate` of `scenario` into `output`, refused with exit 2; its stderr.
+fn simulate_refused(scenario: &std::path::Path, output: &std::path::Path) -> String {
+    let assert = Command::cargo_bin("magyq")
+        .unwrap()
+        .args(["simulate", "--scenario"])
+        .arg(scenario)
+        .arg("--output")
+        .arg(output)
+        .assert()
+        .code(2);
+    String::from_utf8_lossy(&assert.get_output().stderr).into_owned()
+}
 /// `magyq run` of configs/gyint.toml on `input` into `est` (must succeed); its stdout.
 fn run_gyint(input: &std::path::Path, est: &std::path::Path) -> String {
     let config = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/gyint.toml");
@@ -59,15 +83,7 @@ fn a_bad_scenario_is_a_config_error_with_its_key() {
     let dir = tempfile::tempdir().unwrap();
     let sc = scenario(dir.path(), "[[phases]]\nkind = \"stand\"\nduration_s = -1.0\n");
     let out = dir.path().join("sim.csv");
-    let assert = Command::cargo_bin("magyq")
-        .unwrap()
-        .args(["simulate", "--scenario"])
-        .arg(&sc)
-        .arg("--output")
-        .arg(&out)
-        .assert()
-        .code(2);
-    let err = String::from_utf8_lossy(&assert.get_output().stderr).into_owned();
+    let err = simulate_refused(&sc, &out);
     assert!(err.contains("phases[0].duration_s"), "{err}");
     assert!(!out.exists(), "no output on error");
 }
@@ -78,14 +94,7 @@ fn simulate_to_mcap_writes_a_ros2_bag_that_run_reads_with_the_default_mapping() 
     let phases = "[[phases]]\nkind = \"table\"\nduration_s = 3.0\n[[phases]]\nkind = \"pick_up\"\n";
     let sc = scenario(dir.path(), phases);
     let bag = dir.path().join("walk.mcap");
-    Command::cargo_bin("magyq")
-        .unwrap()
-        .args(["simulate", "--quiet", "--scenario"])
-        .arg(&sc)
-        .arg("--output")
-        .arg(&bag)
-        .assert()
-        .success();
+    simulate(&sc, &bag);
     let inv = magyq::io::mcap_in::inventory(&bag).unwrap();
     let imu = inv.channel("/imu/data").unwrap();
     let mag = inv.channel("/imu/mag").unwrap();
@@ -98,14 +107,7 @@ fn simulate_to_mcap_writes_a_ros2_bag_that_run_reads_with_the_default_mapping() 
     assert!(imu.messages > 300 && mag.messages == imu.messages && truth.messages == imu.messages);
     // the same samples as the CSV of the same scenario
     let csv = dir.path().join("walk.csv");
-    Command::cargo_bin("magyq")
-        .unwrap()
-        .args(["simulate", "--quiet", "--scenario"])
-        .arg(&sc)
-        .arg("--output")
-        .arg(&csv)
-        .assert()
-        .success();
+    simulate(&sc, &csv);
     let from_bag: Vec<_> =
         magyq::io::open_input(&bag).unwrap().collect::<Result<Vec<_>, _>>().unwrap();
     let from_csv: Vec<_> =
@@ -129,15 +131,7 @@ fn simulate_refuses_an_extension_it_cannot_write() {
     let sc = scenario(dir.path(), "[[phases]]\nkind = \"table\"\nduration_s = 1.0\n");
     for name in ["walk.txt", "walk.mcap.gz", "walk"] {
         let out = dir.path().join(name);
-        let assert = Command::cargo_bin("magyq")
-            .unwrap()
-            .args(["simulate", "--scenario"])
-            .arg(&sc)
-            .arg("--output")
-            .arg(&out)
-            .assert()
-            .code(2);
-        let err = String::from_utf8_lossy(&assert.get_output().stderr).into_owned();
+        let err = simulate_refused(&sc, &out);
         assert!(err.contains(name) && err.contains("*.csv") && err.contains("*.mcap"), "{err}");
         assert!(!out.exists(), "no file created");
     }
