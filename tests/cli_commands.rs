@@ -393,7 +393,7 @@ fn tyrex_folder() -> tempfile::TempDir {
 #[test]
 fn eval_tyrex_scores_the_mean_angle_with_gyro_calibration() {
     let data = tyrex_folder();
-    let run = |extra: &[&str]| {
+    let run = |extra: &[&str], expect: i32| {
         let out_dir = data.path().join("out");
         code(
             magyq()
@@ -404,7 +404,7 @@ fn eval_tyrex_scores_the_mean_angle_with_gyro_calibration() {
                 .arg("--out")
                 .arg(&out_dir)
                 .args(extra),
-            0,
+            expect,
         );
         let json = read_json(&out_dir.join("report.json"));
         assert_eq!(json["dataset"], "tyrex smartphones");
@@ -418,19 +418,22 @@ fn eval_tyrex_scores_the_mean_angle_with_gyro_calibration() {
         let rec = &json["recordings"][0];
         let description = rec["description"].as_str().unwrap_or_default().to_owned();
         let score = rec["runs"][0]["stats"]["tyrex"]["mean_angle_deg"].as_f64();
-        (score, description)
+        let error = rec["runs"][0]["error"].as_str().unwrap_or_default().to_owned();
+        (score, description, error)
     };
-    let (calibrated, described) = run(&[]);
+    let (calibrated, described, _) = run(&[], 0);
     assert!(
         described.contains("gyro bias (0.10000, -0.02000, 0.01800) rad/s subtracted"),
         "{described}"
     );
     let calibrated = calibrated.expect("tyrex score");
     assert!(calibrated < 0.1, "declination applied with the right sign: {calibrated}");
-    // the raw iPhone gyro (0.1 rad/s on x) never looks at rest: GyInt does not start
-    let (raw, described) = run(&["--raw-gyro"]);
+    // the raw iPhone gyro (0.1 rad/s on x) never looks at rest: GyInt does not start, a failed
+    // run (exit 1) that says so
+    let (raw, described, error) = run(&["--raw-gyro"], 1);
     assert!(!described.contains("subtracted"), "{described}");
-    assert!(raw.is_none_or(|r| r > calibrated), "{raw:?}");
+    assert!(raw.is_none(), "{raw:?}");
+    assert!(error.contains("never initialised") && error.contains("no static period"), "{error}");
 }
 
 #[test]

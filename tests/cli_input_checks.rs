@@ -139,3 +139,27 @@ fn a_filter_that_never_initialises_is_a_run_error_without_output() {
     assert_eq!(std::fs::read_to_string(&out).expect("kept"), "previous\n");
     assert_eq!(std::fs::read_dir(dir.path()).expect("dir").count(), 2, "no temporary left");
 }
+
+/// `compare` (and `eval`, through the same runner) records a filter that never initialised as
+/// a failed run naming the reason, not as a row of empty scores; the other filters' runs stand.
+#[test]
+fn compare_records_a_filter_that_never_initialises_as_a_failed_run() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let input = common::data("../../crates/magyq_io/tests/data/broad_20rows.csv");
+    let json = dir.path().join("c.json");
+    let mut cmd = magyq();
+    cmd.args(["compare", "--quiet", "--configs"]);
+    cmd.arg(common::config("gyint.toml")).arg(common::config("madgwick.toml"));
+    cmd.arg("--input").arg(&input).arg("--json").arg(&json);
+    let err = stderr(&code(&mut cmd, 1));
+    assert!(err.contains("1 of 2 runs failed") && err.contains("never initialised"), "{err}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).expect("json written")).expect("json");
+    let runs = report["recordings"][0]["runs"].as_array().expect("runs");
+    let gyint = runs.iter().find(|r| r["config"] == "gyint").expect("gyint run");
+    let why = gyint["error"].as_str().expect("an error");
+    assert!(why.contains("filter gyint never initialised over 20 samples"), "{why}");
+    assert!(gyint.get("stats").is_none_or(serde_json::Value::is_null), "no stats: {gyint}");
+    let madgwick = runs.iter().find(|r| r["config"] == "madgwick").expect("madgwick run");
+    assert!(madgwick["error"].is_null() && madgwick["stats"]["rows"] == 20, "{madgwick}");
+}

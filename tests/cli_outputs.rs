@@ -367,7 +367,9 @@ fn stale_temporaries_of_killed_runs_are_removed_and_nothing_else() {
     let stale = format!(".c.json.magyq-{me}-18c2d4e5f6a7b8c9-q1w2e3.tmp");
     file_aged(d, &stale, old);
     let mut cmd = magyq();
-    cmd.current_dir(d).args(["compare", "--quiet", "--configs"]).arg(common::config("gyint.toml"));
+    cmd.current_dir(d).args(["compare", "--quiet", "--configs"]);
+    // Madgwick starts at the first sample (GyInt would not initialise on 20 rows: a failed run)
+    cmd.arg(common::config("madgwick.toml"));
     cmd.args(["--input", input, "--json", "c.json"]);
     let out = code(&mut cmd, 0);
     assert!(stderr(&out).is_empty(), "{}", stderr(&out));

@@ -180,6 +180,14 @@ fn run_one(
         }
     })
     .map_err(|e: RunError| e.to_string())?;
+    // a run without any estimate is a failed run, not a row of NaN scores (its sink is dropped
+    // unfinished, so no estimate file is published)
+    if let Some(why) = filter.why_not_initialised() {
+        return Err(format!(
+            "filter {} never initialised over {} samples: {why}",
+            entry.name, report.rows
+        ));
+    }
     if let Some(s) = sink {
         s.finish().map_err(|e| e.to_string())?;
     }
