@@ -79,6 +79,8 @@ def main():
     ap.add_argument("--broad")
     ap.add_argument("--tyrex")
     ap.add_argument("--folds", type=int, default=5)
+    ap.add_argument("--tyrex-by-user", action="store_true",
+                    help="tyrex folds are its users (leave one user out; --folds is set to the number of users)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--broad-scale", type=float, default=2.38)
     ap.add_argument("--tyrex-scale", type=float, default=10.13)
@@ -99,7 +101,13 @@ def main():
     if a.tyrex:
         data["tyrex"], refs["tyrex"] = scores(a.binary, ["eval", "--dataset", "tyrex", "--path", a.tyrex, "--out", os.path.join(a.out, "eval_tyrex")], configs, a.tyrex, a.out, "tyrex", a.tyrex_reference)
     scale = {"broad": a.broad_scale, "tyrex": a.tyrex_scale}
+    if a.tyrex_by_user and "tyrex" in data:
+        users = sorted({n.split("_")[0] for n in next(iter(data["tyrex"].values()))})
+        a.folds = len(users)
     folds = {ds: folds_of(next(iter(t.values())).keys(), a.folds, a.seed) for ds, t in data.items()}
+    if a.tyrex_by_user and "tyrex" in data:
+        folds["tyrex"] = {n: users.index(n.split("_")[0]) for n in folds["tyrex"]}
+        print(f"tyrex folds by user: {dict(enumerate(users))}")
 
     def objective(cfg, keep):
         total = 0.0
