@@ -585,3 +585,24 @@ fn run_plot_draws_the_timeline_of_a_run() {
     );
     assert!(stderr(&out).contains("*.svg"), "{}", stderr(&out));
 }
+
+/// Regression: an input that does not exist printed its cause twice ("cannot open: No such file
+/// or directory (os error 2): No such file or directory (os error 2)"): the error line holds
+/// each cause once.
+#[test]
+fn an_error_line_names_each_cause_once() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = magyq()
+        .args(["run", "--config"])
+        .arg(repo("configs/gyint.toml"))
+        .args(["--input", "no/such.csv", "--output"])
+        .arg(dir.path().join("o.csv"))
+        .output()
+        .expect("runs");
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(err.contains("no/such.csv: cannot open"), "{err}");
+    let os = "(os error 2)";
+    assert_eq!(err.matches(os).count(), 1, "the cause once: {err}");
+    assert_eq!(err.lines().count(), 1, "one line: {err}");
+}

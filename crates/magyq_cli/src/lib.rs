@@ -122,10 +122,25 @@ where
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {:#}", e.error);
+            eprintln!("error: {}", one_line(&e.error));
             ExitCode::from(e.code)
         }
     }
+}
+
+/// An error and its causes on one line, `outer: cause: …`, leaving out a cause whose text
+/// the line already holds (typed errors that print their source would otherwise repeat it:
+/// "cannot open: No such file (os error 2): No such file (os error 2)").
+fn one_line(e: &anyhow::Error) -> String {
+    let mut line = e.to_string();
+    for cause in e.chain().skip(1) {
+        let text = cause.to_string();
+        if !line.contains(&text) {
+            line.push_str(": ");
+            line.push_str(&text);
+        }
+    }
+    line
 }
 
 /// A clap usage error as one line: its message and the usage of the command.
