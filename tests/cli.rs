@@ -83,12 +83,16 @@ fn validate_accepts_shipped_configs_and_names_a_misspelled_key() {
 fn a_size_key_out_of_bounds_is_a_config_error_not_an_allocation() {
     let dir = tempfile::tempdir().expect("tempdir");
     let bad = dir.path().join("huge.toml");
-    let text = "name = \"x\"\n[filter]\nkind = \"gyint\"\n[filter.init.rest]\nmax_rate_hz = 1e12\n";
+    let text =
+        "name = \"x\"\n[filter]\nkind = \"gyint\"\n[filter.init.rest]\nmax_rate_hz = 1e300\n";
     std::fs::write(&bad, text).expect("write");
     let out = magyq().arg("validate").arg(&bad).assert().code(2).get_output().clone();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("filter.init.rest.max_rate_hz") && err.contains("huge.toml"), "{err}");
     assert_eq!(err.lines().count(), 1, "one line: {err}");
+    // the key and its reason once (not "key: reason: key: reason"), the value compact
+    assert_eq!(err.matches("needs a buffer").count(), 1, "said once: {err}");
+    assert!(err.contains("· 1e300 Hz") && err.len() < 300, "compact value: {err}");
 }
 
 #[test]

@@ -1,6 +1,6 @@
 //! The period state machine of the quasi-static field test on a norm (paper §5, Eqs 33–34).
 
-use magyq_spec::{KeyPath, SpecError};
+use magyq_spec::{KeyPath, SpecError, compact};
 use nalgebra::Vector3;
 
 /// Largest window a spec may size (`window_s · max_rate_hz`), samples (≈ 40 MB per ring).
@@ -20,8 +20,10 @@ pub fn window_capacity(
     Err(SpecError::new(
         path.key("max_rate_hz"),
         format!(
-            "window_s · max_rate_hz = {window_s} s · {max_rate_hz} Hz needs a buffer of {ring:e} \
-             samples, more than the limit {MAX_WINDOW_SAMPLES:e}; lower max_rate_hz or window_s"
+            "window_s · max_rate_hz = {} s · {} Hz needs a buffer of {ring:e} samples, more \
+             than the limit {MAX_WINDOW_SAMPLES:e}; lower max_rate_hz or window_s",
+            compact(window_s),
+            compact(max_rate_hz)
         ),
     ))
 }

@@ -68,7 +68,10 @@ pub fn positive(path: &KeyPath, key: &str, value: f64) -> Result<f64, SpecError>
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        Err(SpecError::new(path.key(key), format!("must be a finite number > 0, got {value}")))
+        Err(SpecError::new(
+            path.key(key),
+            format!("must be a finite number > 0, got {}", compact(value)),
+        ))
     }
 }
 
@@ -77,7 +80,10 @@ pub fn non_negative(path: &KeyPath, key: &str, value: f64) -> Result<f64, SpecEr
     if value.is_finite() && value >= 0.0 {
         Ok(value)
     } else {
-        Err(SpecError::new(path.key(key), format!("must be a finite number >= 0, got {value}")))
+        Err(SpecError::new(
+            path.key(key),
+            format!("must be a finite number >= 0, got {}", compact(value)),
+        ))
     }
 }
 
@@ -86,7 +92,10 @@ pub fn finite(path: &KeyPath, key: &str, value: f64) -> Result<f64, SpecError> {
     if value.is_finite() {
         Ok(value)
     } else {
-        Err(SpecError::new(path.key(key), format!("must be a finite number, got {value}")))
+        Err(SpecError::new(
+            path.key(key),
+            format!("must be a finite number, got {}", compact(value)),
+        ))
     }
 }
 
@@ -117,13 +126,21 @@ fn each(
             return Err(SpecError::new(
                 path.key(key).index(i),
                 format!(
-                    "must be a finite number{}{what}, got {v}",
-                    if what.is_empty() { "" } else { " " }
+                    "must be a finite number{}{what}, got {}",
+                    if what.is_empty() { "" } else { " " },
+                    compact(v)
                 ),
             ));
         }
     }
     Ok(())
+}
+
+/// A config value as a message shows it: as written for ordinary magnitudes, in exponent form
+/// when that would run past 12 characters (`1e300`, not 301 digits).
+pub fn compact(value: f64) -> String {
+    let plain = value.to_string();
+    if plain.len() <= 12 { plain } else { format!("{value:e}") }
 }
 
 /// Checks an optional chi-square gate threshold: `None` or finite and > 0.
@@ -134,6 +151,17 @@ pub fn gate(path: &KeyPath, key: &str, value: Option<f64>) -> Result<Option<f64>
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn huge_and_tiny_values_are_shown_in_exponent_form() {
+        assert_eq!(compact(0.5), "0.5");
+        assert_eq!(compact(2000.0), "2000");
+        assert_eq!(compact(1e300), "1e300");
+        assert_eq!(compact(-3.2e-20), "-3.2e-20");
+        assert_eq!(compact(f64::NAN), "NaN");
+        let e = positive(&KeyPath::root(), "rate_hz", -1e300).expect_err("negative");
+        assert_eq!(e.reason, "must be a finite number > 0, got -1e300");
+    }
 
     #[test]
     fn key_paths_compose() {
