@@ -102,6 +102,18 @@ fn consider_states_with_stacked_updates_fail_at_the_consider_key() {
     assert!(e.reason.contains("stack_updates = false"), "{e}");
 }
 
+/// A type error inside a typetag table ends in "\n\nin `process`" in toml's message: the
+/// error is still one line.
+#[test]
+fn a_type_error_inside_a_part_is_one_line() {
+    let e = parse_err(
+        "name = \"g\"\n[filter]\nkind = \"ekf\"\n[filter.process]\nkind = \"rotation_error_kinematics\"\ngyro_noise_rad_s_sqrt_hz = \"x\"\n",
+    );
+    let text = e.to_string();
+    assert_eq!(text.lines().count(), 1, "{text}");
+    assert!(text.contains("invalid type") && text.contains("process"), "{text}");
+}
+
 #[test]
 fn wrong_type_names_the_key() {
     let e = parse_err("name = \"g\"\nframe = \"nwu\"\n[filter]\nkind = \"gyint\"\n");
