@@ -39,6 +39,14 @@ fn read_json(path: &Path) -> Value {
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
+/// `magyq compare --quiet` of madgwick on trial 01 with the reference folder `dir`.
+fn compare_madgwick(dir: &Path) -> Command {
+    let mut cmd = magyq();
+    cmd.args(["compare", "--quiet", "--configs"]).arg(repo("configs/madgwick.toml"));
+    cmd.arg("--input").arg(repo(TRIAL_01)).arg("--reference-dir").arg(dir);
+    cmd
+}
+
 /// `magyq run` of madgwick on trial 01 into `<dir>/<stem>.csv`, the filter renamed to `name`
 /// (a reference column may not share a config's name).
 fn reference_from_run(dir: &Path, name: &str) -> PathBuf {
@@ -198,16 +206,7 @@ fn wrong_rows_times_and_filter_names_are_errors_naming_file_and_line() {
     std::fs::write(&csv, &good).expect("write");
     let other = good.replacen("; filter=peer;", "; filter=somebody_else;", 1);
     std::fs::write(dir.join("000_first.csv"), &other).expect("write");
-    code(
-        magyq()
-            .args(["compare", "--quiet", "--configs"])
-            .arg(repo("configs/madgwick.toml"))
-            .arg("--input")
-            .arg(repo(TRIAL_01))
-            .arg("--reference-dir")
-            .arg(&dir),
-        1,
-    );
+    code(&mut compare_madgwick(&dir), 1);
     std::fs::remove_file(dir.join("000_first.csv")).expect("rm");
     std::fs::write(dir.join("zzz_last.csv"), &other).expect("write");
     let (json, _) = compare(tmp.path(), &[TRIAL_01], &[&dir], 0);
@@ -217,18 +216,7 @@ fn wrong_rows_times_and_filter_names_are_errors_naming_file_and_line() {
 #[test]
 fn bad_reference_folders_are_usage_errors() {
     let tmp = tempfile::tempdir().expect("tempdir");
-    let run = |dir: &Path| {
-        code(
-            magyq()
-                .args(["compare", "--quiet", "--configs"])
-                .arg(repo("configs/madgwick.toml"))
-                .arg("--input")
-                .arg(repo(TRIAL_01))
-                .arg("--reference-dir")
-                .arg(dir),
-            2,
-        )
-    };
+    let run = |dir: &Path| code(&mut compare_madgwick(dir), 2);
     let err = run(&tmp.path().join("no_such_dir"));
     assert!(err.contains("no_such_dir: not a folder"), "{err}");
     let empty = tmp.path().join("empty");

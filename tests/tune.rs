@@ -27,6 +27,20 @@ fn spec_with(body: &str) -> Result<SearchSpec, TuneError> {
 
 const HEAD: &str = "base = \"mekf.toml\"\n";
 
+/// `magyq tune --search <spec> --dataset broad --path <data>`, more arguments to follow.
+fn tune_on(spec: &Path, data: &Path) -> Command {
+    let mut cmd = magyq();
+    cmd.arg("tune").arg("--search").arg(spec).args(["--dataset", "broad", "--path"]).arg(data);
+    cmd
+}
+
+/// `magyq compare --configs configs/gyint.toml --input <data>`, more arguments to follow.
+fn compare_gyint(data: &Path) -> Command {
+    let mut cmd = magyq();
+    cmd.arg("compare").arg("--configs").arg(repo("configs/gyint.toml")).arg("--input").arg(data);
+    cmd
+}
+
 #[test]
 fn the_shipped_search_spec_parses_against_its_base() {
     magyq::link_all_parts();
@@ -215,12 +229,7 @@ fn tune_end_to_end_with_two_fold_cv_and_a_resumed_state() {
     assert_eq!(strip(a), strip(b));
 
     // another seed is another run: the state file refuses it
-    let e = magyq()
-        .arg("tune")
-        .arg("--search")
-        .arg(&spec)
-        .args(["--dataset", "broad", "--path"])
-        .arg(&data)
+    let e = tune_on(&spec, &data)
         .args(["--cv", "2", "--seed", "4", "--quiet", "--state"])
         .arg(&state)
         .arg("--out")
@@ -235,27 +244,14 @@ fn tune_end_to_end_with_two_fold_cv_and_a_resumed_state() {
 fn cv_with_more_folds_than_recordings_is_a_usage_error() {
     let dir = tempfile::tempdir().unwrap();
     let (spec, data) = tune_setup(dir.path());
-    let e = magyq()
-        .arg("tune")
-        .arg("--search")
-        .arg(&spec)
-        .args(["--dataset", "broad", "--path"])
-        .arg(&data)
+    let e = tune_on(&spec, &data)
         .args(["--cv", "3", "--quiet", "--out"])
         .arg(dir.path().join("o"))
         .assert()
         .code(2);
     let err = String::from_utf8_lossy(&e.get_output().stderr).to_string();
     assert!(err.contains("--cv 3: only 2 recordings"), "{err}");
-    let e = magyq()
-        .arg("compare")
-        .arg("--configs")
-        .arg(repo("configs/gyint.toml"))
-        .arg("--input")
-        .arg(&data)
-        .args(["--cv", "3"])
-        .assert()
-        .code(2);
+    let e = compare_gyint(&data).args(["--cv", "3"]).assert().code(2);
     let err = String::from_utf8_lossy(&e.get_output().stderr).to_string();
     assert!(err.contains("only 2 recordings"), "{err}");
 }
@@ -265,12 +261,7 @@ fn compare_cv_lists_the_folds_and_says_nothing_was_fitted() {
     let dir = tempfile::tempdir().unwrap();
     let (_, data) = tune_setup(dir.path());
     let json = dir.path().join("c.json");
-    let ok = magyq()
-        .arg("compare")
-        .arg("--configs")
-        .arg(repo("configs/gyint.toml"))
-        .arg("--input")
-        .arg(&data)
+    let ok = compare_gyint(&data)
         .args(["--cv", "2", "--seed", "1", "--json"])
         .arg(&json)
         .assert()

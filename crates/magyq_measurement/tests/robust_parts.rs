@@ -883,7 +883,7 @@ fn heading_magnetic_innovation_limit_and_its_recovery() {
 }
 
 // ---------------------------------------------------------------------------------------------
-// 2. zero_rate behaviour
+// 3. zero_rate behaviour
 // ---------------------------------------------------------------------------------------------
 
 fn imu_epoch(index: u64, gyro: Vector3<f64>, acc: Vector3<f64>) -> Epoch {
