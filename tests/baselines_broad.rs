@@ -24,9 +24,10 @@ const BOUNDS_DEG: [(&str, [f64; 4]); 5] = [
     ("mekf_robust.toml", [BOUND_ROBUST[0], BOUND_ROBUST[1], BOUND_ROBUST[2], BOUND_ROBUST[3]]),
 ];
 
-/// Bounds for `mekf_robust` (01, 15, 29, 33), degrees, from its measured 1.37 / 2.05 / 2.04 /
-/// 1.45 plus ~15 %.
-const BOUND_ROBUST: [f64; 4] = [1.6, 2.35, 2.35, 1.7];
+/// Bounds for `mekf_robust` (01, 15, 29, 33), degrees, from its measured 1.27 / 1.62 / 2.45 /
+/// 1.52 plus ~15 % (before the heading consider direction of its tilt update and the slower
+/// heading gain: 1.37 / 2.05 / 2.04 / 1.45; trial 29's stationary magnet now costs 0.4° more).
+const BOUND_ROBUST: [f64; 4] = [1.5, 1.9, 2.8, 1.75];
 
 #[test]
 fn baselines_score_within_bounds_on_every_fixture() {

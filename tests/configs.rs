@@ -102,6 +102,22 @@ fn consider_states_with_stacked_updates_fail_at_the_consider_key() {
     assert!(e.reason.contains("stack_updates = false"), "{e}");
 }
 
+/// A consider direction (`consider = ["heading"]`) alone needs sequential updates too.
+#[test]
+fn a_heading_consider_direction_with_stacked_updates_fails_at_the_consider_key() {
+    magyq::link_all_parts();
+    let base = std::fs::read_to_string(configs_dir().join("mekf_robust.toml")).expect("reads");
+    assert!(base.contains("consider = [\"gyro_bias\", \"heading\"]"), "the preset uses it");
+    let text = base
+        .replace("stack_updates = false", "stack_updates = true")
+        .replace("consider = [\"gyro_bias\", \"heading\"]", "consider = [\"heading\"]")
+        .replace("consider = [\"gyro_bias\"]", "consider = []");
+    let e = FilterConfig::from_toml_str(&text, "t.toml").expect("parses").build().err();
+    let e = e.expect("stacked updates with a consider direction");
+    assert_eq!(e.path.as_str(), "filter.updates[0].consider", "{e}");
+    assert!(e.reason.contains("stack_updates = false"), "{e}");
+}
+
 /// A type error inside a typetag table ends in "\n\nin `process`" in toml's message: the
 /// error is still one line.
 #[test]
@@ -112,6 +128,65 @@ fn a_type_error_inside_a_part_is_one_line() {
     let text = e.to_string();
     assert_eq!(text.lines().count(), 1, "{text}");
     assert!(text.contains("invalid type") && text.contains("process"), "{text}");
+}
+
+/// A type error inside a `kind` table names the key path and stands at the key's line, not at
+/// the table's: also when `kind` is not the table's first key, inside an array of tables, and
+/// for a misspelled key.
+#[test]
+fn a_type_error_inside_a_part_names_the_key_path_and_its_line() {
+    let cases = [
+        (
+            "name = \"g\"\n[filter]\nkind = \"ekf\"\n[filter.process]\nkind = \"rotation_error_kinematics\"\ngyro_noise_rad_s_sqrt_hz = \"x\"\n",
+            6,
+            "filter.process.gyro_noise_rad_s_sqrt_hz: invalid type",
+        ),
+        (
+            "name = \"g\"\n[filter]\nkind = \"ekf\"\n[filter.process]\ngyro_noise_rad_s_sqrt_hz = \"x\"\nkind = \"rotation_error_kinematics\"\n",
+            5,
+            "filter.process.gyro_noise_rad_s_sqrt_hz: invalid type",
+        ),
+        (
+            "name = \"g\"\n[filter]\nkind = \"ekf\"\n[filter.process]\nkind = \"rotation_error_kinematics\"\n[[filter.updates]]\nkind = \"zero_rate\"\n[[filter.updates]]\nkind = \"inertial_gravity\"\ntau_s = \"slow\"\n",
+            10,
+            "filter.updates[1].tau_s: invalid type: string \"slow\", expected f64",
+        ),
+        (
+            "name = \"g\"\n[filter]\nkind = \"ekf\"\n[filter.process]\nkind = \"rotation_error_kinematics\"\ngyro_noyse = 1\n",
+            6,
+            "filter.process.gyro_noyse: unknown field `gyro_noyse`",
+        ),
+    ];
+    for (text, want_line, want) in cases {
+        match parse_err(text) {
+            ConfigError::Parse { line, message, .. } => {
+                assert_eq!(line, want_line, "{message}");
+                assert!(message.starts_with(want), "{message}");
+                assert!(
+                    !message.ends_with('`') || message.contains("expected one of"),
+                    "{message}"
+                );
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+}
+
+/// A value error found at build time carries the line of its key too.
+#[test]
+fn a_build_error_carries_the_line_of_its_key() {
+    magyq::link_all_parts();
+    let text = "name = \"g\"\n[filter]\nkind = \"ekf\"\n[filter.process]\nkind = \"rotation_error_kinematics\"\n[[filter.updates]]\nkind = \"inertial_gravity\"\ntau_s = -1.0\n";
+    let cfg = FilterConfig::from_toml_str(text, "t.toml").expect("parses");
+    let source = cfg.build().err().expect("tau_s < 0");
+    let e = ConfigError::spec("t.toml", text, source);
+    assert!(matches!(e, ConfigError::Spec { line: Some(8), .. }), "{e:?}");
+    assert!(e.to_string().starts_with("t.toml:8: filter.updates[0].tau_s: "), "{e}");
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("c.toml");
+    std::fs::write(&path, text).expect("writes");
+    let e = FilterConfig::load_and_build(&path).err().expect("fails");
+    assert!(e.to_string().contains("c.toml:8: filter.updates[0].tau_s"), "{e}");
 }
 
 #[test]

@@ -7,8 +7,17 @@
 //! P_cc unchanged (Simon 2006, *Optimal State Estimation*, §7.4). So the consider update is the
 //! optimal update with δx_c and P_cc restored afterwards: the other states are corrected exactly
 //! as before, and P stays positive semi-definite because it is a Joseph form.
+//!
+//! A consider *direction* u (`MeasurementModel::consider_direction`, e.g. the heading direction
+//! of the attitude error for a tilt-only update) is the same in a rotated basis whose first
+//! axis is û: with Π the orthogonal projection onto the consider subspace (the masked axes and
+//! û), δx ← (I − Π) δx and P ← P_opt + Π (P⁻ − P_opt) Π, which equals the Joseph form with the
+//! gain K̃ = (I − Π) K.
 
 use crate::engine::Ekf;
+
+/// Directions shorter than this (after removing the masked components) are ignored.
+const MIN_DIRECTION_NORM: f64 = 1e-12;
 
 impl Ekf {
     /// δx_c ← 0 and Pw_cc ← P_cc for the components c whose bits are set in `mask`
@@ -22,5 +31,68 @@ impl Ekf {
                 self.pw[j * n4 + i] = self.p[j * n4 + i];
             }
         }
+    }
+}
+
+impl Ekf {
+    /// The consider update for the masked components and the direction in `self.u_dir`:
+    /// δx ← (I − Π) δx, Pw ← Pw + Π (P − Pw) Π (P: the prior). Returns false (and does
+    /// nothing) when the direction vanishes outside the mask. The masked block is restored
+    /// exactly afterwards by [`Self::keep_consider_states`].
+    pub(crate) fn keep_consider_subspace(&mut self, mask: u64) -> bool {
+        let (n, n4) = (self.n, self.n4);
+        let set = |j: usize| j < 64 && mask & (1 << j) != 0;
+        // û: the direction without its masked components, normalised
+        for j in (0..n).filter(|&j| set(j)) {
+            self.u_dir[j] = 0.0;
+        }
+        let norm = self.u_dir[..n].iter().map(|v| v * v).sum::<f64>().sqrt();
+        if !(norm > MIN_DIRECTION_NORM && norm.is_finite()) {
+            return false;
+        }
+        for v in &mut self.u_dir[..n] {
+            *v /= norm;
+        }
+        // Π = E Eᵀ + û ûᵀ (û ⊥ the masked axes), n × n with leading dimension n
+        let (u, proj) = (&self.u_dir, &mut self.proj);
+        for j in 0..n {
+            for i in 0..n {
+                let diag = if i == j && set(i) { 1.0 } else { 0.0 };
+                proj[j * n + i] = diag + u[i] * u[j];
+            }
+        }
+        // δx ← δx − Π δx
+        for i in 0..n {
+            let mut acc = 0.0;
+            for k in 0..n {
+                acc += proj[k * n + i] * self.dx[k];
+            }
+            self.proj_tmp[i] = acc;
+        }
+        for i in 0..n {
+            self.dx[i] -= self.proj_tmp[i];
+        }
+        // M = (P − Pw) Π, then Pw += Π M
+        for j in 0..n {
+            for i in 0..n {
+                let mut acc = 0.0;
+                for k in 0..n {
+                    acc += (self.p[k * n4 + i] - self.pw[k * n4 + i]) * proj[j * n + k];
+                }
+                self.proj_tmp[n + j * n + i] = acc;
+            }
+        }
+        for j in 0..n {
+            for i in 0..n {
+                let mut acc = 0.0;
+                for k in 0..n {
+                    acc += proj[k * n + i] * self.proj_tmp[n + j * n + k];
+                }
+                self.pw[j * n4 + i] += acc;
+            }
+        }
+        // Π M is symmetric only up to rounding: let the store average every pair
+        self.pw_tiled = false;
+        true
     }
 }

@@ -69,6 +69,11 @@ pub struct Ekf {
     /// its checkpoint before a stacked block.
     pub(crate) dx: Vec<f64>,
     pub(crate) dx_ck: Vec<f64>,
+    /// A consider direction of the current update (n), the projection Π onto the consider
+    /// subspace (n × n) and its scratch (n + n × n): see `consider.rs`.
+    pub(crate) u_dir: Vec<f64>,
+    pub(crate) proj: Vec<f64>,
+    pub(crate) proj_tmp: Vec<f64>,
     /// Row blocks of a stacked update: (model index, first row, rows, columns of H written).
     pub(crate) blocks: Vec<(usize, usize, usize, u64)>,
 }
@@ -132,6 +137,9 @@ impl Ekf {
             arch: pulp::Arch::new(),
             dx: vec![0.0; n4],
             dx_ck: vec![0.0; n4],
+            u_dir: vec![0.0; n],
+            proj: vec![0.0; n * n],
+            proj_tmp: vec![0.0; n + n * n],
             blocks: Vec::with_capacity(l),
         }
     }
@@ -211,8 +219,11 @@ impl Ekf {
         ctx: &C,
     ) -> Result<UpdateReport, EkfError> {
         let (m, gate, consider) = (model.dim(), model.chi2_gate(), model.consider_mask());
-        self.update_core(m, gate, consider, |x, y, h, r| model.measure(ctx, x, y, h, r))
-            .map_err(|e| e.named(model.name()))
+        self.update_core(m, gate, consider, |x, y, h, r, u| {
+            let applies = model.measure(ctx, x, y, h, r)?;
+            Ok((applies, applies && model.consider_direction(x, u)))
+        })
+        .map_err(|e| e.named(model.name()))
     }
 
     /// [`Ekf::predict`] with a closure `(x, F, Q)`; `name` is used in errors.
@@ -239,7 +250,8 @@ impl Ekf {
             &mut MatWriter<'_>,
         ) -> Result<bool, ModelError>,
     {
-        self.update_core(m, chi2_gate, 0, f).map_err(|e| e.named(name))
+        self.update_core(m, chi2_gate, 0, |x, y, h, r, _| Ok((f(x, y, h, r)?, false)))
+            .map_err(|e| e.named(name))
     }
 
     fn predict_core<F>(&mut self, model: F) -> Result<(), Fail>
@@ -290,7 +302,8 @@ impl Ekf {
             &mut [f64],
             &mut MatWriter<'_>,
             &mut MatWriter<'_>,
-        ) -> Result<bool, ModelError>,
+            &mut [f64],
+        ) -> Result<(bool, bool), ModelError>,
     {
         let n = self.n;
         if m == 0 || m > self.max_m {
@@ -301,8 +314,10 @@ impl Ekf {
         h.fill(0.0);
         r.fill(0.0);
         let mut hw = MatWriter::new(h, m, n, m);
-        let applies =
-            model(&self.x, y, &mut hw, &mut MatWriter::new(r, m, m, m)).map_err(Fail::Model)?;
+        self.u_dir.fill(0.0);
+        let (applies, direction) =
+            model(&self.x, y, &mut hw, &mut MatWriter::new(r, m, m, m), &mut self.u_dir)
+                .map_err(Fail::Model)?;
         let cols = hw.footprint().cols;
         if !applies {
             return Ok(UpdateReport {
@@ -329,7 +344,11 @@ impl Ekf {
             BlockOut::NotPositiveDefinite => return Err(Fail::NotPositiveDefinite),
             BlockOut::NonFinite => return Err(Fail::NonFiniteState("update")),
         };
+        if direction {
+            self.keep_consider_subspace(consider);
+        }
         if consider != 0 {
+            // (after a direction too: the masked block then is P's exactly, not up to rounding)
             self.keep_consider_states(consider);
         }
         self.commit_update()?;

@@ -38,6 +38,19 @@ pub trait MeasurementModel<C: ?Sized>: Send {
     fn consider_mask(&self) -> u64 {
         0
     }
+    /// A direction of δx this update must not change either (a consider direction, e.g. the
+    /// heading direction of the attitude error for a tilt-only update), written into `u`
+    /// (dx_dim, zeroed by the engine; any length). Called after `measure` returned true, with
+    /// the same x. The other directions are corrected as by the optimal update. Models that
+    /// return true must say so in [`Self::has_consider_direction`]. False (none) by default.
+    fn consider_direction(&self, x: &[f64], u: &mut [f64]) -> bool {
+        let _ = (x, u);
+        false
+    }
+    /// Whether [`Self::consider_direction`] gives directions (stacked updates refuse them).
+    fn has_consider_direction(&self) -> bool {
+        false
+    }
     /// Returns `Ok(false)` when the update does not apply at this epoch (then nothing is changed).
     /// `y`: m, `h`: m × dx_dim, `r`: m × m; all zeroed by the engine before the call.
     fn measure(

@@ -58,7 +58,7 @@ impl Ekf {
         }
         let mut total = 0;
         for model in models.iter() {
-            if model.consider_mask() != 0 {
+            if model.consider_mask() != 0 || model.has_consider_direction() {
                 return Err(Fail::Model(ModelError::new(
                     "consider states need sequential updates (stack_updates = false)",
                 ))

@@ -1,7 +1,8 @@
 //! Schmidt–Kalman consider states (`MeasurementModel::consider_mask`): the engine's update
 //! against the dense Joseph form with the consider rows of the gain set to zero, for the
 //! small-block kernel (m ≤ 3), the scalar-row path (m = 4, non-diagonal R) and a 14-state
-//! layout; refused by stacked updates.
+//! layout; refused by stacked updates. A consider direction (`consider_direction`) against the
+//! Joseph form with the gain K̃ = (I − Π) K, Π the projection onto the consider subspace.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: failing loudly is the point
 
 use magyq_ekf::{
@@ -25,12 +26,13 @@ impl Lcg {
     }
 }
 
-/// z = H x + v with a consider mask.
+/// z = H x + v with a consider mask and an optional consider direction.
 struct Linear {
     h: DMatrix<f64>,
     r: DMatrix<f64>,
     z: DVector<f64>,
     mask: u64,
+    direction: Option<DVector<f64>>,
 }
 
 impl MeasurementModel<()> for Linear {
@@ -42,6 +44,14 @@ impl MeasurementModel<()> for Linear {
     }
     fn consider_mask(&self) -> u64 {
         self.mask
+    }
+    fn has_consider_direction(&self) -> bool {
+        self.direction.is_some()
+    }
+    fn consider_direction(&self, _: &[f64], u: &mut [f64]) -> bool {
+        let Some(d) = &self.direction else { return false };
+        u.copy_from_slice(d.as_slice());
+        true
     }
     fn measure(
         &mut self,
@@ -75,6 +85,18 @@ fn layout(blocks: &[usize]) -> StateLayout {
 
 /// One update with `mask` on a random prior; returns (engine x, engine P, dense x, dense P).
 fn case(blocks: &[usize], m: usize, diagonal_r: bool, mask: u64, seed: u64) {
+    case_with(blocks, m, diagonal_r, mask, None, seed);
+}
+
+/// [`case`] with a consider direction (any length; its masked components do not count).
+fn case_with(
+    blocks: &[usize],
+    m: usize,
+    diagonal_r: bool,
+    mask: u64,
+    direction: Option<DVector<f64>>,
+    seed: u64,
+) {
     let mut rng = Lcg(seed);
     let layout = layout(blocks);
     let n = layout.dx_dim();
@@ -95,19 +117,35 @@ fn case(blocks: &[usize], m: usize, diagonal_r: bool, mask: u64, seed: u64) {
             ekf.set_p_entry(i, j, p0[(i, j)]);
         }
     }
-    let mut model = Linear { h: h.clone(), r: r.clone(), z: z.clone(), mask };
+    let mut model =
+        Linear { h: h.clone(), r: r.clone(), z: z.clone(), mask, direction: direction.clone() };
     ekf.update(&mut model, &()).unwrap();
 
-    // Dense Schmidt–Kalman: optimal gain, consider rows zeroed, Joseph form.
+    // Dense Schmidt–Kalman: optimal gain, consider rows zeroed (and the gain's component along
+    // the normalised direction removed), Joseph form.
     let s = &h * &p0 * h.transpose() + &r;
     let mut k = &p0 * h.transpose() * s.try_inverse().unwrap();
     for i in (0..n).filter(|&i| mask & (1 << i) != 0) {
         k.row_mut(i).fill(0.0);
     }
+    if let Some(d) = &direction {
+        let mut u = d.clone();
+        for i in (0..n).filter(|&i| mask & (1 << i) != 0) {
+            u[i] = 0.0;
+        }
+        if u.norm() > 0.0 {
+            let u = u.normalize();
+            k -= &u * (u.transpose() * &k);
+        }
+    }
     let x1 = &x0 + &k * (&z - &h * &x0);
     let ikh = DMatrix::identity(n, n) - &k * &h;
     let p1 = &ikh * &p0 * ikh.transpose() + &k * &r * k.transpose();
 
+    if let Some(d) = &direction {
+        let dx = DVector::from_column_slice(ekf.x()) - &x0;
+        assert!(dx.dot(d).abs() < 1e-10 * d.norm(), "the update moved along the direction");
+    }
     for i in 0..n {
         assert!((ekf.x()[i] - x1[i]).abs() < 1e-10, "x[{i}]: {} vs {}", ekf.x()[i], x1[i]);
         if mask & (1 << i) != 0 {
@@ -162,12 +200,58 @@ fn stacked_updates_refuse_consider_states() {
             r: DMatrix::identity(3, 3),
             z: DVector::zeros(3),
             mask: 0,
+            direction: None,
         }),
-        Box::new(Linear { h, r: DMatrix::identity(3, 3), z: DVector::zeros(3), mask: 0b111000 }),
+        Box::new(Linear {
+            h: h.clone(),
+            r: DMatrix::identity(3, 3),
+            z: DVector::zeros(3),
+            mask: 0b111000,
+            direction: None,
+        }),
     ];
     let mut reports = vec![UpdateReport::not_applicable(0); 2];
     let before = ekf.x().to_vec();
     let err = ekf.update_stacked(&mut models, &(), &mut reports).unwrap_err();
     assert!(err.to_string().contains("consider states need sequential updates"), "{err}");
     assert_eq!(ekf.x(), &before[..]);
+}
+
+#[test]
+fn consider_direction_matches_dense_projected_gain() {
+    for seed in 1..20 {
+        let mut rng = Lcg(1000 + seed);
+        // a direction inside the first block (as the heading direction of an attitude error)
+        let d6 = DVector::from_fn(6, |i, _| if i < 3 { rng.sym() } else { 0.0 });
+        case_with(&[3, 3], 3, true, 0, Some(d6.clone()), seed);
+        // with the second block masked too, and through the scalar-row path
+        case_with(&[3, 3], 3, true, 0b111000, Some(d6.clone()), seed);
+        case_with(&[3, 3], 4, false, 0b111000, Some(d6 * 3.0), seed);
+        // a direction across blocks, part of it masked (only the unmasked part counts)
+        let d14 = DVector::from_fn(14, |_, _| rng.sym());
+        case_with(&[4, 3, 3, 4], 3, true, 0b11_1111_0000_0000, Some(d14), seed);
+    }
+}
+
+#[test]
+fn a_direction_inside_the_mask_is_the_mask_alone() {
+    let d = DVector::from_fn(6, |i, _| if i >= 3 { 1.0 } else { 0.0 });
+    case_with(&[3, 3], 3, true, 0b111000, Some(d), 3);
+}
+
+#[test]
+fn stacked_updates_refuse_consider_directions() {
+    let mut ekf = Ekf::with_capacity(layout(&[3, 3]), 3, 6);
+    ekf.set_p_diagonal(0, &[1.0; 6]);
+    let h = DMatrix::from_fn(3, 6, |i, j| if i == j { 1.0 } else { 0.0 });
+    let mut models = vec![Box::new(Linear {
+        h,
+        r: DMatrix::identity(3, 3),
+        z: DVector::zeros(3),
+        mask: 0,
+        direction: Some(DVector::from_element(6, 1.0)),
+    })];
+    let mut reports = vec![UpdateReport::not_applicable(0); 1];
+    let err = ekf.update_stacked(&mut models, &(), &mut reports).unwrap_err();
+    assert!(err.to_string().contains("consider states need sequential updates"), "{err}");
 }

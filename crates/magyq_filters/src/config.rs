@@ -8,6 +8,7 @@ use magyq_spec::{KeyPath, SpecError};
 use serde::{Deserialize, Serialize};
 
 use crate::Filter;
+use crate::config_locate::{kind_first, line_col, locate};
 use crate::time_gaps::TimeGapSpec;
 
 /// What every filter spec is built with, from the top of the config.
@@ -80,32 +81,51 @@ pub enum ConfigError {
         message: String,
     },
     /// A value is out of range or the parts do not fit together.
-    #[error("{file}: {source}")]
+    #[error("{file}{}: {source}", .line.map(|l| format!(":{l}")).unwrap_or_default())]
     Spec {
         /// The file.
         file: String,
+        /// 1-based line of the key (or of the table that would hold it), when known.
+        line: Option<usize>,
         /// Key path and reason.
         source: SpecError,
     },
 }
 
+impl ConfigError {
+    /// A build error of the config `text` read from `file`, at the line of its key.
+    pub fn spec(file: &str, text: &str, source: SpecError) -> Self {
+        let line = locate(text, source.path.as_str()).map(|b| line_col(text, b).0);
+        Self::Spec { file: file.to_owned(), line, source }
+    }
+}
+
 impl FilterConfig {
-    /// Parses a config from TOML text; `file` names the source in errors.
+    /// Parses a config from TOML text; `file` names the source in errors. An error names the
+    /// key path and stands at the key's line (inside a `kind` table too: the path is tracked
+    /// through the typetag parts, whose errors toml alone reports at the table).
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self, ConfigError> {
-        toml::from_str(text).map_err(|e| {
-            let (line, column) = e.span().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
-            ConfigError::Parse {
-                file: file.to_owned(),
-                line,
-                column,
-                // one line: toml's messages may end in "\n\nin `table`"
-                message: e
-                    .message()
-                    .lines()
-                    .map(str::trim)
-                    .filter(|l| !l.is_empty())
-                    .collect::<Vec<_>>()
-                    .join(" "),
+        let parse_error = |byte: Option<usize>, message: &str| {
+            let (line, column) = byte.map_or((1, 1), |b| line_col(text, b));
+            ConfigError::Parse { file: file.to_owned(), line, column, message: one_line(message) }
+        };
+        let mut doc = toml::de::DeTable::parse(text)
+            .map_err(|e| parse_error(e.span().map(|s| s.start), e.message()))?;
+        kind_first(doc.get_mut());
+        let de = toml::de::Deserializer::from(doc);
+        serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            let inner = e.into_inner();
+            let at_key = (!path.is_empty() && path != ".").then(|| locate(text, &path)).flatten();
+            let byte = at_key.or(inner.span().map(|s| s.start));
+            let mut message = one_line(inner.message());
+            if !path.is_empty() {
+                message = without_table_context(&message).to_owned();
+            }
+            if path.is_empty() || path == "." || message.starts_with(&format!("{path}:")) {
+                parse_error(byte, &message)
+            } else {
+                parse_error(byte, &format!("{path}: {message}"))
             }
         })
     }
@@ -133,36 +153,30 @@ impl FilterConfig {
         self.time_gaps.guard(filter, self.filter.as_ref(), &ctx)
     }
 
-    /// Parses and builds, naming `file` in errors.
+    /// Parses and builds, naming `file` and the key's line in errors.
     pub fn load_and_build(path: &Path) -> Result<(Self, Box<dyn Filter>), ConfigError> {
-        let cfg = Self::from_file(path)?;
-        let filter = cfg
-            .build()
-            .map_err(|source| ConfigError::Spec { file: path.display().to_string(), source })?;
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ConfigError::Read { file: file.clone(), reason: e.to_string() })?;
+        let cfg = Self::from_toml_str(&text, &file)?;
+        let filter = cfg.build().map_err(|source| ConfigError::spec(&file, &text, source))?;
         Ok((cfg, filter))
     }
 }
 
-fn line_col(text: &str, byte: usize) -> (usize, usize) {
-    let mut byte = byte.min(text.len());
-    while !text.is_char_boundary(byte) {
-        byte -= 1;
+/// `message` without toml's trailing " in `table`" contexts (the key path names them).
+fn without_table_context(message: &str) -> &str {
+    let mut m = message;
+    while let Some(rest) = m.strip_suffix('`')
+        && let Some(i) = rest.rfind(" in `")
+        && !rest[i + 5..].contains(['`', ' ', ','])
+    {
+        m = &m[..i];
     }
-    let before = text.get(..byte).unwrap_or(text);
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, column)
+    m
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn line_and_column_of_a_byte() {
-        let t = "a = 1\nbb = 2\n";
-        assert_eq!(line_col(t, 0), (1, 1));
-        assert_eq!(line_col(t, 6), (2, 1));
-        assert_eq!(line_col(t, 9), (2, 4));
-    }
+/// toml's messages may end in "\n\nin `table`" on lines of their own: one line.
+fn one_line(message: &str) -> String {
+    message.lines().map(str::trim).filter(|l| !l.is_empty()).collect::<Vec<_>>().join(" ")
 }

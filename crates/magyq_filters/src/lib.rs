@@ -4,6 +4,7 @@
 pub mod clock;
 pub mod complementary;
 pub mod config;
+mod config_locate;
 pub mod filter;
 pub mod gyint;
 pub mod init;

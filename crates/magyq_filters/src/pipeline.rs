@@ -279,7 +279,8 @@ impl EkfFilter {
                     format!("measurement dimension {} is outside 1..={MAX_MEAS_DIM}", model.dim()),
                 ));
             }
-            if spec.stack_updates && model.consider_mask() != 0 {
+            if spec.stack_updates && (model.consider_mask() != 0 || model.has_consider_direction())
+            {
                 return Err(SpecError::new(
                     p.key("consider"),
                     "consider states need sequential updates (`stack_updates = false`)",

@@ -285,17 +285,45 @@ pub fn optional_vector(
     require_vector(layout, path, name, len).map(Some)
 }
 
+/// The name of the heading direction of the attitude error in `consider` lists: a consider
+/// direction, not a block (see `MeasurementModel::consider_direction`).
+pub const CONSIDER_HEADING: &str = "heading";
+
 /// The consider-state mask of an update (`consider = ["gyro_bias", …]`): every error-state
 /// component of the named blocks (see `MeasurementModel::consider_mask`). A SpecError at
-/// `path.consider` for an unknown block, the attitude block, or a layout beyond 64 components.
+/// `path.consider` for an unknown block, the attitude block, `heading` (only tilt updates take
+/// it: [`consider_mask_and_heading`]), or a layout beyond 64 components.
 pub fn consider_mask(
     layout: &StateLayout,
     path: &KeyPath,
     names: &[String],
 ) -> Result<u64, SpecError> {
+    if names.iter().any(|n| n == CONSIDER_HEADING) {
+        return Err(SpecError::new(
+            path.key("consider"),
+            "`heading` is a consider direction of tilt updates (inertial_gravity); this update \
+             takes state blocks only",
+        ));
+    }
+    consider_mask_and_heading(layout, path, names).map(|(mask, _)| mask)
+}
+
+/// [`consider_mask`] for a tilt update, which may also name `heading`: the mask, and whether
+/// the heading direction of the attitude error is a consider direction (the update then never
+/// changes the heading, only the tilt, as VQF's inclination correction).
+pub fn consider_mask_and_heading(
+    layout: &StateLayout,
+    path: &KeyPath,
+    names: &[String],
+) -> Result<(u64, bool), SpecError> {
     let key = path.key("consider");
     let mut mask = 0u64;
+    let mut heading = false;
     for name in names {
+        if name == CONSIDER_HEADING {
+            heading = true;
+            continue;
+        }
         let Some(b) = layout.block(name) else {
             let have: Vec<&str> = layout.blocks().iter().map(|b| b.name.as_str()).collect();
             return Err(SpecError::new(
@@ -313,7 +341,7 @@ pub fn consider_mask(
             mask |= 1 << j;
         }
     }
-    Ok(mask)
+    Ok((mask, heading))
 }
 
 /// Checks the fields every update has: `chi2_gate` (None or > 0) and `r_inflation` (> 0).

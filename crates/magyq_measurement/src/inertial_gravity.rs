@@ -29,7 +29,7 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use crate::common::{
-    AttitudeSlot, EpochSequence, blocks, check_common, consider_mask, optional_vector,
+    AttitudeSlot, EpochSequence, blocks, check_common, consider_mask_and_heading, optional_vector,
     require_attitude, vec3_at,
 };
 use crate::lowpass::Lowpass3;
@@ -61,7 +61,9 @@ pub struct InertialGravitySpec {
     /// Factor on R. Default 1.0.
     pub r_inflation: f64,
     /// State blocks this update must not correct (Schmidt–Kalman consider states), e.g.
-    /// `["gyro_bias"]`. Default none.
+    /// `["gyro_bias"]`, and `"heading"`: the heading direction of the attitude error, so that
+    /// the update corrects the tilt only (VQF's inclination correction never turns the
+    /// heading; through P's correlations an EKF gravity update would). Default none.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub consider: Vec<String>,
 }
@@ -94,8 +96,10 @@ impl InertialGravitySpec {
         non_negative(path, "warmup_s", self.warmup_s)?;
         non_negative(path, "max_norm_deviation_m_s2", self.max_norm_deviation_m_s2)?;
         check_common(path, self.chi2_gate, self.r_inflation)?;
+        let consider = consider_mask_and_heading(layout, path, &self.consider)?;
         Ok(InertialGravity {
-            consider: consider_mask(layout, path, &self.consider)?,
+            consider: consider.0,
+            consider_heading: consider.1,
             attitude: require_attitude(layout, path)?,
             accel_bias: optional_vector(layout, path, blocks::ACCEL_BIAS, 3)?.map(|(xo, _)| xo),
             spec: self.clone(),
@@ -121,6 +125,7 @@ impl MeasurementModelSpec for InertialGravitySpec {
 #[derive(Debug, Clone)]
 pub struct InertialGravity {
     consider: u64,
+    consider_heading: bool,
     attitude: AttitudeSlot,
     accel_bias: Option<usize>,
     spec: InertialGravitySpec,
@@ -184,6 +189,23 @@ impl MeasurementModel<Epoch> for InertialGravity {
 
     fn consider_mask(&self) -> u64 {
         self.consider
+    }
+
+    fn has_consider_direction(&self) -> bool {
+        self.consider_heading
+    }
+
+    /// The heading direction of the attitude error (`consider = ["heading"]`).
+    fn consider_direction(&self, x: &[f64], u: &mut [f64]) -> bool {
+        if !self.consider_heading {
+            return false;
+        }
+        let d = self.attitude.yaw_direction(&self.attitude.quat(x));
+        let o = self.attitude.dx_offset;
+        for (k, v) in d.iter().take(self.attitude.columns()).enumerate() {
+            u[o + k] = *v;
+        }
+        true
     }
 
     fn dim(&self) -> usize {

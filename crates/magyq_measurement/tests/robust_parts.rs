@@ -1152,3 +1152,44 @@ fn bad_values_fail_at_their_key() {
         assert!(spec.build(&root(), &l).is_ok(), "{text}");
     }
 }
+
+/// `consider = ["heading"]` on inertial_gravity: the consider direction turns the estimate
+/// about the navigation z axis only (x ⊕ εu gives q_z(ε) ⊗ q̂ to first order) and has no
+/// bias components, for every parameterization; heading_magnetic refuses the name.
+#[test]
+fn inertial_gravity_heading_consider_direction_turns_the_heading_only() {
+    for p in PARAMS {
+        let l = layout(p);
+        let spec = InertialGravitySpec {
+            consider: vec!["gyro_bias".into(), "heading".into()],
+            ..Default::default()
+        };
+        let m = spec.build_model(&root(), &l).unwrap();
+        assert!(m.has_consider_direction(), "{p:?}");
+        let bias = l.block("gyro_bias").unwrap().dx_offset;
+        assert_eq!(m.consider_mask(), 0b111 << bias, "{p:?}");
+        let plain = InertialGravitySpec::default().build_model(&root(), &l).unwrap();
+        assert!(!plain.has_consider_direction());
+        for q in [
+            normalize(&Quat::new(0.9, 0.1, -0.3, 0.2)).unwrap(),
+            normalize(&Quat::new(0.2, 0.7, 0.4, -0.5)).unwrap(),
+            quat_mul(&q_z(2.0), &q_x(1.2)),
+        ] {
+            let x = state(p, &q);
+            let mut u = vec![0.0; l.dx_dim()];
+            assert!(m.consider_direction(&x, &mut u), "{p:?}");
+            assert!(u[bias..bias + 3].iter().all(|v| *v == 0.0), "{p:?}: {u:?}");
+            let eps = 1e-6;
+            let step: Vec<f64> = u.iter().map(|v| v * eps).collect();
+            let q1 = slot(p).quat(&retract(&l, &x, &step));
+            let q0 = slot(p).quat(&x);
+            let want = quat_mul(&q_z(eps), &q0);
+            let d = (q1 - want).norm().min((q1 + want).norm());
+            assert!(d < 1e-11, "{p:?}: x ⊕ εu is {q1:?}, q_z(ε) ⊗ q̂ is {want:?}");
+        }
+    }
+    let l = layout(AttitudeParam::RotationError);
+    let e = build_err("kind = \"heading_magnetic\"\nconsider = [\"heading\"]", &l);
+    assert_eq!(e.path.as_str(), "filter.updates[1].consider", "{e}");
+    assert!(e.reason.contains("tilt updates"), "{e}");
+}

@@ -26,7 +26,7 @@ impl ConfigEntry {
     /// Parses and builds `toml`; `source` names it in errors.
     pub fn from_toml(toml: &str, source: &str) -> Result<Self, ConfigError> {
         let config = FilterConfig::from_toml_str(toml, source)?;
-        config.build().map_err(|e| ConfigError::Spec { file: source.to_owned(), source: e })?;
+        config.build().map_err(|e| ConfigError::spec(source, toml, e))?;
         Ok(Self {
             name: config.name.clone(),
             source: source.to_owned(),
