@@ -393,6 +393,14 @@ fn tyrex_folder() -> tempfile::TempDir {
 #[test]
 fn eval_tyrex_scores_the_mean_angle_with_gyro_calibration() {
     let data = tyrex_folder();
+    // GyInt waiting for a static period (the shipped file starts without one after 1 s)
+    let shipped = std::fs::read_to_string(repo("configs/gyint.toml")).expect("reads");
+    let waiting = shipped
+        .replace("timeout_s = 1.0", "timeout_s = 30.0")
+        .replace("on_timeout = \"use_current_sample\"", "on_timeout = \"error\"");
+    assert_ne!(waiting, shipped, "the shipped start keys changed");
+    let config = data.path().join("gyint_waiting.toml");
+    std::fs::write(&config, waiting).expect("writes");
     let run = |extra: &[&str], expect: i32| {
         let out_dir = data.path().join("out");
         code(
@@ -400,7 +408,7 @@ fn eval_tyrex_scores_the_mean_angle_with_gyro_calibration() {
                 .args(["eval", "--dataset", "tyrex", "--quiet", "--path"])
                 .arg(data.path())
                 .arg("--configs")
-                .arg(repo("configs/gyint.toml"))
+                .arg(&config)
                 .arg("--out")
                 .arg(&out_dir)
                 .args(extra),
@@ -456,15 +464,8 @@ fn eval_tyrex_defaults_to_the_tyrex_presets() {
         .filter_map(|c| c["name"].as_str())
         .collect();
     assert_eq!(names.len(), 10, "{names:?}");
-    for preset in [
-        "mekf_robust",
-        "magyq_tyrex",
-        "gyint_tyrex",
-        "marg_ekf_tyrex",
-        "mekf_tyrex",
-        "euler_dcm_tyrex",
-        "quest_tyrex",
-    ] {
+    for preset in ["mekf_robust", "magyq_tyrex", "gyint", "marg_ekf", "mekf", "euler_dcm", "quest"]
+    {
         assert!(names.contains(&preset), "{preset} in {names:?}");
     }
     assert!(names.contains(&"madgwick") && !names.contains(&"magyq"), "{names:?}");

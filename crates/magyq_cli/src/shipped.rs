@@ -1,4 +1,4 @@
-//! The shipped configs (`configs/*.toml`) and the tyrex presets (`configs/tyrex/*.toml`),
+//! The shipped configs (`configs/*.toml`) and the tyrex preset of MAGYQ (`configs/tyrex/`),
 //! embedded in the binary: **the one list of them**.
 //!
 //! `magyq demo` and `magyq eval` without `--configs` run [`SHIPPED_CONFIGS`], in this order
@@ -25,17 +25,12 @@ pub const SHIPPED_CONFIGS: &[(&str, &str)] = &[
     ("configs/quest.toml", include_str!("../../../configs/quest.toml")),
 ];
 
-/// `(path, TOML text)` of the tyrex presets: the shipped filters that wait for a static start,
-/// set up to start without one (41 of the 42 tyrex trials begin walking). A preset replaces the
-/// shipped config of the same file name.
-pub const TYREX_PRESETS: &[(&str, &str)] = &[
-    ("configs/tyrex/magyq.toml", include_str!("../../../configs/tyrex/magyq.toml")),
-    ("configs/tyrex/gyint.toml", include_str!("../../../configs/tyrex/gyint.toml")),
-    ("configs/tyrex/marg_ekf.toml", include_str!("../../../configs/tyrex/marg_ekf.toml")),
-    ("configs/tyrex/mekf.toml", include_str!("../../../configs/tyrex/mekf.toml")),
-    ("configs/tyrex/euler_dcm.toml", include_str!("../../../configs/tyrex/euler_dcm.toml")),
-    ("configs/tyrex/quest.toml", include_str!("../../../configs/tyrex/quest.toml")),
-];
+/// `(path, TOML text)` of the tyrex presets; a preset replaces the shipped config of the same
+/// file name. Every shipped config starts without a static period after 1 s, so only MAGYQ has
+/// one: the paper's filter has no parameter set for both datasets (its BROAD values score 55°
+/// on the phones, the preset's 14°; README, docs/filters.md).
+pub const TYREX_PRESETS: &[(&str, &str)] =
+    &[("configs/tyrex/magyq.toml", include_str!("../../../configs/tyrex/magyq.toml"))];
 
 fn entries(list: &[(&str, &str)]) -> Result<Vec<ConfigEntry>, magyq_filters::ConfigError> {
     list.iter()
@@ -219,7 +214,7 @@ mod tests {
         let names: Vec<&str> = tyrex.iter().map(|c| c.name.as_str()).collect();
         assert_eq!(names.len(), SHIPPED_CONFIGS.len());
         assert_eq!(names[0], "magyq_tyrex", "same order as the shipped list");
-        assert!(names.contains(&"madgwick") && names.contains(&"gyint_tyrex"), "{names:?}");
+        assert!(names.contains(&"madgwick") && names.contains(&"gyint"), "{names:?}");
         assert!(tyrex[0].source.ends_with("configs/tyrex/magyq.toml"), "{}", tyrex[0].source);
     }
 }
