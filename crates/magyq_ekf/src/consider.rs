@@ -39,59 +39,48 @@ impl Ekf {
     /// δx ← (I − Π) δx, Pw ← Pw + Π (P − Pw) Π (P: the prior). Returns false (and does
     /// nothing) when the direction vanishes outside the mask. The masked block is restored
     /// exactly afterwards by [`Self::keep_consider_states`].
+    ///
+    /// With Π = E Eᵀ + û ûᵀ (E: the masked axes, û ⊥ them) and D = P − Pw, w = D û, s = ûᵀ w,
+    /// the product is O(n²): (Π D Π)_ij = [i ∈ E] w_i û_j + [j ∈ E] û_i w_j + s û_i û_j outside
+    /// the masked block (inside it, D_ij: the restore).
     pub(crate) fn keep_consider_subspace(&mut self, mask: u64) -> bool {
         let (n, n4) = (self.n, self.n4);
         let set = |j: usize| j < 64 && mask & (1 << j) != 0;
-        // û: the direction without its masked components, normalised
-        for j in (0..n).filter(|&j| set(j)) {
-            self.u_dir[j] = 0.0;
+        let u = &mut self.u_dir[..n];
+        for (j, v) in u.iter_mut().enumerate() {
+            if set(j) {
+                *v = 0.0;
+            }
         }
-        let norm = self.u_dir[..n].iter().map(|v| v * v).sum::<f64>().sqrt();
+        let norm = u.iter().map(|v| v * v).sum::<f64>().sqrt();
         if !(norm > MIN_DIRECTION_NORM && norm.is_finite()) {
             return false;
         }
-        for v in &mut self.u_dir[..n] {
-            *v /= norm;
+        u.iter_mut().for_each(|v| *v /= norm);
+        // δx ← δx − û (ûᵀ δx) (the masked components are zeroed by the restore)
+        let along: f64 = u.iter().zip(&self.dx[..n]).map(|(a, b)| a * b).sum();
+        for (d, v) in self.dx[..n].iter_mut().zip(u.iter()) {
+            *d -= along * v;
         }
-        // Π = E Eᵀ + û ûᵀ (û ⊥ the masked axes), n × n with leading dimension n
-        let (u, proj) = (&self.u_dir, &mut self.proj);
+        // w = (P − Pw) û, s = ûᵀ w (P and Pw symmetric, column-major, leading dimension n4)
+        let w = &mut self.proj_tmp[..n];
+        for (i, wi) in w.iter_mut().enumerate() {
+            *wi = (0..n).map(|k| (self.p[k * n4 + i] - self.pw[k * n4 + i]) * u[k]).sum();
+        }
+        let s: f64 = w.iter().zip(u.iter()).map(|(a, b)| a * b).sum();
         for j in 0..n {
             for i in 0..n {
-                let diag = if i == j && set(i) { 1.0 } else { 0.0 };
-                proj[j * n + i] = diag + u[i] * u[j];
-            }
-        }
-        // δx ← δx − Π δx
-        for i in 0..n {
-            let mut acc = 0.0;
-            for k in 0..n {
-                acc += proj[k * n + i] * self.dx[k];
-            }
-            self.proj_tmp[i] = acc;
-        }
-        for i in 0..n {
-            self.dx[i] -= self.proj_tmp[i];
-        }
-        // M = (P − Pw) Π, then Pw += Π M
-        for j in 0..n {
-            for i in 0..n {
-                let mut acc = 0.0;
-                for k in 0..n {
-                    acc += (self.p[k * n4 + i] - self.pw[k * n4 + i]) * proj[j * n + k];
+                let mut add = s * (u[i] * u[j]);
+                if set(i) {
+                    add += w[i] * u[j];
                 }
-                self.proj_tmp[n + j * n + i] = acc;
-            }
-        }
-        for j in 0..n {
-            for i in 0..n {
-                let mut acc = 0.0;
-                for k in 0..n {
-                    acc += proj[k * n + i] * self.proj_tmp[n + j * n + k];
+                if set(j) {
+                    add += u[i] * w[j];
                 }
-                self.pw[j * n4 + i] += acc;
+                self.pw[j * n4 + i] += add;
             }
         }
-        // Π M is symmetric only up to rounding: let the store average every pair
+        // the three terms are symmetric only up to rounding: let the store average every pair
         self.pw_tiled = false;
         true
     }

@@ -69,10 +69,8 @@ pub struct Ekf {
     /// its checkpoint before a stacked block.
     pub(crate) dx: Vec<f64>,
     pub(crate) dx_ck: Vec<f64>,
-    /// A consider direction of the current update (n), the projection Π onto the consider
-    /// subspace (n × n) and its scratch (n + n × n): see `consider.rs`.
+    /// A consider direction of the current update, and (P − Pw) û: n each, see `consider.rs`.
     pub(crate) u_dir: Vec<f64>,
-    pub(crate) proj: Vec<f64>,
     pub(crate) proj_tmp: Vec<f64>,
     /// Row blocks of a stacked update: (model index, first row, rows, columns of H written).
     pub(crate) blocks: Vec<(usize, usize, usize, u64)>,
@@ -138,8 +136,7 @@ impl Ekf {
             dx: vec![0.0; n4],
             dx_ck: vec![0.0; n4],
             u_dir: vec![0.0; n],
-            proj: vec![0.0; n * n],
-            proj_tmp: vec![0.0; n + n * n],
+            proj_tmp: vec![0.0; n],
             blocks: Vec::with_capacity(l),
         }
     }
