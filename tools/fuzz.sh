@@ -7,7 +7,8 @@
 # Needs cargo-fuzz (`cargo install cargo-fuzz`). libFuzzer's instrumentation flags are
 # nightly-only in name, so the stable toolchain is told to accept them (RUSTC_BOOTSTRAP=1);
 # no sanitizer (`-s none`: the code is safe Rust), release with debug assertions and overflow
-# checks (cargo-fuzz's default). One job, one worker. The seeds are fuzz/corpus/<target>/
+# checks (cargo-fuzz's default). One process on one core (no -jobs: libFuzzer would then log to
+# fuzz-N.log files instead of printing its final statistics here). The seeds are fuzz/corpus/<target>/
 # (committed); what the runs add goes to fuzz/work/<target>/ (not committed), crashes to
 # fuzz/artifacts/<target>/.
 set -euo pipefail
@@ -20,7 +21,8 @@ targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
     mapfile -t targets < <(cargo fuzz list)
 fi
-cargo fuzz build -s none
+mkdir -p work
+cargo fuzz build -s none >work/build.log 2>&1 || { tail -40 work/build.log; exit 1; }
 bin=target/x86_64-unknown-linux-gnu/release
 status=0
 for t in "${targets[@]}"; do
@@ -30,7 +32,7 @@ for t in "${targets[@]}"; do
     echo "== $t: ${secs} s"
     log="work/$t.log"
     set +e
-    "$bin/$t" "work/$t" "corpus/$t" "${dict[@]}" -max_total_time="$secs" -jobs=1 -workers=1 \
+    "$bin/$t" "work/$t" "corpus/$t" "${dict[@]}" -max_total_time="$secs" \
         -timeout=10 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
         -artifact_prefix="artifacts/$t/" >"$log" 2>&1
     rc=$?

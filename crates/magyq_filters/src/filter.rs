@@ -112,6 +112,12 @@ pub trait Filter: Send {
     /// Why the filter has not initialised yet (which condition is still unmet); `None` once
     /// it has.
     fn why_not_initialised(&self) -> Option<String>;
+    /// The EKF engine (nominal state x, covariance P, layout) of an EKF-based filter, read
+    /// only; `None` for filters without one. For checks and inspection: the state and P after
+    /// the last step.
+    fn ekf(&self) -> Option<&magyq_ekf::Ekf> {
+        None
+    }
 }
 
 /// The needs of `filter` that an input providing `provided` does not meet.

@@ -342,11 +342,6 @@ impl EkfFilter {
         })
     }
 
-    /// The engine (state, covariance, layout).
-    pub fn ekf(&self) -> &Ekf {
-        &self.ekf
-    }
-
     fn q(&self) -> Quat {
         self.process.q_nav_from_body(self.ekf.x())
     }
@@ -483,6 +478,10 @@ impl Filter for EkfFilter {
 
     fn why_not_initialised(&self) -> Option<String> {
         self.initialised_at.is_none().then(|| self.init.not_found_reason())
+    }
+
+    fn ekf(&self) -> Option<&Ekf> {
+        Some(&self.ekf)
     }
 
     fn summary(&self) -> RunSummary {

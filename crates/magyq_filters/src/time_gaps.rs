@@ -203,6 +203,10 @@ impl Filter for GapGuard {
         self.inner.required_sensors()
     }
 
+    fn ekf(&self) -> Option<&magyq_ekf::Ekf> {
+        self.inner.ekf()
+    }
+
     fn why_not_initialised(&self) -> Option<String> {
         // estimates before a gap are a result; the uninitialised tail is counted
         if self.first_initialised_at.is_some() { None } else { self.inner.why_not_initialised() }

@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# The 10^7-step soak of tests/ekf_invariants.rs: a streamed random input (rates up to sensor
+# saturation, gaps within and beyond [time_gaps] max_s, dropouts) through the default MAGYQ
+# config and mekf_robust, checking P symmetric positive definite, quaternions unit and the
+# state finite after every step. Release build; runs at low priority, one test at a time.
+#
+#   tools/soak.sh [test-name-filter]      default: every soak_* test
+set -uo pipefail
+cd "$(dirname "$0")/.."
+export CARGO_BUILD_JOBS="${CARGO_BUILD_JOBS:-2}"
+filter="${1:-soak_}"
+nice -n 10 cargo test --release --test ekf_invariants -- --ignored --nocapture --test-threads=1 "$filter"
