@@ -485,17 +485,18 @@ fn mekf_keeps_its_invariants() {
     keeps_its_invariants("mekf.toml");
 }
 
-/// Fails: saturated rates near gimbal lock with every update rejected grow the Euler-angle
-/// variances without bound (10¹² rad² after ~7 s), P's condition number passes 1/ε and its
-/// Cholesky factorisation fails (docs/fuzzing.md, "EKF invariants").
+/// Failed before the attitude variance limit of `euler_kinematics`: saturated rates near
+/// gimbal lock with every update rejected grew the Euler-angle variances without bound
+/// (10¹² rad² after ~7 s), P's condition number passed 1/ε and its Cholesky factorisation
+/// failed (docs/fuzzing.md, "EKF invariants").
 #[test]
-#[ignore = "known violation, docs/fuzzing.md: Euler-angle P grows unbounded under saturation"]
 fn euler_dcm_keeps_its_invariants() {
     keeps_its_invariants("euler_dcm.toml");
 }
 
-/// Fails: with gyro dropouts the attitude block of P collapses to rank one (eigenvalues
-/// 1e-20 against 1e-4), then turns indefinite (docs/fuzzing.md, "EKF invariants").
+/// Fails: with gyroscope dropouts (held readings) the attitude block of P loses rank over
+/// ~20 s (smallest/largest eigenvalue 1e-2 → 1e-15), then turns indefinite; the same input
+/// without dropouts stays at 1e-2 (docs/fuzzing.md, "EKF invariants").
 #[test]
 #[ignore = "known violation, docs/fuzzing.md: mekf_robust attitude P collapses to rank one"]
 fn mekf_robust_keeps_its_invariants() {
