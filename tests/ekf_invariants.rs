@@ -545,3 +545,4 @@ fn soak_magyq() {
 fn soak_mekf_robust() {
     soak("mekf_robust.toml");
 }
+
