@@ -195,28 +195,6 @@ impl Ekf {
         self.p[i * self.n4 + j] = v;
     }
 
-    /// Resets the block `offset..offset + len` of P to `max`·I, uncorrelated with the rest,
-    /// when any of its variances exceeds `max` (or is not finite); returns whether it did.
-    /// For a state that is no longer known at all: a variance past what the quantity can
-    /// meaningfully have says so, and the correlations computed on the way there are lost to
-    /// rounding. P stays symmetric positive definite if the rest of it is. Panics if the
-    /// range is out of bounds.
-    pub fn reset_block_past(&mut self, offset: usize, len: usize, max: f64) -> bool {
-        assert!(offset + len <= self.n, "P range out of bounds");
-        let (n, n4) = (self.n, self.n4);
-        if (offset..offset + len).all(|k| self.p[k * n4 + k] <= max) {
-            return false;
-        }
-        for k in offset..offset + len {
-            for j in 0..n {
-                self.p[j * n4 + k] = 0.0;
-                self.p[k * n4 + j] = 0.0;
-            }
-            self.p[k * n4 + k] = max;
-        }
-        true
-    }
-
     /// Propagates x and P with a process model: P ← F P Fᵀ + Q.
     pub fn predict<C: ?Sized, M: ProcessModel<C> + ?Sized>(
         &mut self,

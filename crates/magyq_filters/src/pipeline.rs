@@ -238,9 +238,6 @@ pub struct EkfFilter {
     /// chains since the last field readings are advanced in it in place.
     epoch: Epoch,
     max_gap_s: f64,
-    /// Propagations after which the attitude block of P was reset, a variance having passed
-    /// [`AttitudeProcess::attitude_variance_limit`].
-    attitude_reset: u64,
     accel_bias_offset: Option<usize>,
     diag_names: Vec<String>,
     diag: Vec<f64>,
@@ -335,7 +332,6 @@ impl EkfFilter {
             acc_gap: GapTracker::default(),
             epoch: Epoch::default(),
             max_gap_s: spec.detectors.max_gap_s,
-            attitude_reset: 0,
             accel_bias_offset,
             diag_names,
             diag,
@@ -383,12 +379,6 @@ impl EkfFilter {
         self.ekf
             .predict(self.process.as_mut(), &*epoch)
             .map_err(|e| FilterError::Numerical { index, reason: format!("propagation: {e}") })?;
-        if let Some((block, max)) = self.process.attitude_variance_limit() {
-            if let Some(b) = self.ekf.layout().block(block) {
-                let (offset, len) = (b.dx_offset, b.dx_len);
-                self.attitude_reset += u64::from(self.ekf.reset_block_past(offset, len, max));
-            }
-        }
         self.process.record(epoch);
         let step = StepRecord::of(epoch);
         self.mag_gap.step(&mut epoch.mag_since, step.as_ref());
@@ -500,9 +490,6 @@ impl Filter for EkfFilter {
         for (field, g) in [("mag", &self.mag_gap), ("acc", &self.acc_gap)] {
             counters.push((format!("multirate.{field}.bridged"), g.bridged));
             counters.push((format!("multirate.{field}.too_long"), g.too_long));
-        }
-        if self.process.attitude_variance_limit().is_some() {
-            counters.push(("attitude_variance_reset".to_owned(), self.attitude_reset));
         }
         for (i, (m, c)) in self.models.iter().zip(&self.counts).enumerate() {
             let n = m.name();

@@ -31,13 +31,6 @@ pub trait AttitudeProcess: ProcessModel<Epoch> {
     fn q_nav_from_body(&self, x: &[f64]) -> Quat;
     /// Records what the last `predict` used (q̂_ω, b̂_a before propagation) into the epoch.
     fn record(&self, epoch: &mut Epoch);
-    /// Largest variance an attitude error-state component can meaningfully have, rad², and
-    /// the block it applies to: when a propagation leaves a variance there past it, the
-    /// pipeline resets that block of P to the limit, uncorrelated (counted as
-    /// `attitude_variance_reset`). `None` (the default): no limit.
-    fn attitude_variance_limit(&self) -> Option<(&str, f64)> {
-        None
-    }
 }
 
 /// TOML form of a process model (`kind = "..."`).

@@ -235,18 +235,4 @@ impl AttitudeProcess for EulerKinematicsModel {
         epoch.accel_bias_before = None;
         epoch.accel_bias_decay = None;
     }
-
-    /// π²/3 rad², the variance of an angle uniform over a full turn: an Euler angle known no
-    /// better than that is not known at all. Near gimbal lock F amplifies the angle variances
-    /// by up to 1/`min_cos_pitch`² per step; while the updates are rejected (saturated or
-    /// disturbed readings) they would grow without bound (10¹² rad² within seconds), P's
-    /// condition number passes 1/ε and P loses positive definiteness (tests/
-    /// ekf_invariants.rs). Scaling the block down instead keeps correlations with the bias that
-    /// rounding has already made meaningless (the same test then fails later).
-    fn attitude_variance_limit(&self) -> Option<(&str, f64)> {
-        Some((blocks::ATTITUDE, MAX_ANGLE_VARIANCE))
-    }
 }
-
-/// See [`EulerKinematicsModel::attitude_variance_limit`], rad².
-pub const MAX_ANGLE_VARIANCE: f64 = std::f64::consts::PI * std::f64::consts::PI / 3.0;
