@@ -513,7 +513,7 @@ fn soak(file: &str) {
         .find(|s| s.file == file)
         .unwrap_or_else(|| panic!("{file} is not a shipped EKF config"));
     let p = Params {
-        seed: 0x5eed_0f_50a4,
+        seed: 0x005e_ed0f_50a4,
         rate_hz: 100.0,
         p_drop: [0.01, 0.05, 0.2],
         p_hostile: 0.2,
