@@ -34,8 +34,12 @@ for t in "${targets[@]}"; do
     set +e
     "$bin/$t" "work/$t" "corpus/$t" "${dict[@]}" -max_total_time="$secs" \
         -timeout=10 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
-        -artifact_prefix="artifacts/$t/" >"$log" 2>&1
+        -artifact_prefix="artifacts/$t/" >"$log" 2>&1 &
+    pid=$!
+    wait $pid
     rc=$?
+    # the target's scratch files (fuzz/src/lib.rs: magyq-fuzz-<pid> in /dev/shm or the temp dir)
+    rm -rf "/dev/shm/magyq-fuzz-$pid" "${TMPDIR:-/tmp}/magyq-fuzz-$pid"
     set -e
     grep -E '^#[0-9]+.*(DONE|pulse|NEW|REDUCE)' "$log" | tail -1 || true
     grep -E '^stat::(number_of_executed_units|average_exec_per_sec|new_units_added|peak_rss_mb)' "$log" || true
