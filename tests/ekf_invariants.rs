@@ -495,9 +495,10 @@ fn euler_dcm_keeps_its_invariants() {
     keeps_its_invariants("euler_dcm.toml");
 }
 
-/// Fails: with gyroscope dropouts (held readings) the attitude block of P loses rank over
-/// ~15 s (smallest/largest eigenvalue 1e-2 → 1e-15), then turns indefinite; the same input
-/// without dropouts stays at 1e-2 (docs/fuzzing.md, "EKF invariants").
+/// Fails: the attitude block of P loses rank over ~15 s (smallest/largest eigenvalue 1e-2 →
+/// 1e-15), then turns indefinite; first seen with gyroscope dropouts, now also on a case
+/// without them (hostile segments, gaps, jitter), with and without the heading consider
+/// direction (docs/fuzzing.md, "EKF invariants").
 #[test]
 #[ignore = "known violation, docs/fuzzing.md: mekf_robust attitude P loses rank"]
 fn mekf_robust_keeps_its_invariants() {
