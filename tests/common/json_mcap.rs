@@ -14,8 +14,13 @@ pub struct JsonMcap {
 
 impl JsonMcap {
     pub fn create(path: &Path) -> Self {
+        Self::with_options(path, mcap::WriteOptions::new())
+    }
+
+    /// With the writer's options (compression, chunk CRCs).
+    pub fn with_options(path: &Path, options: mcap::WriteOptions) -> Self {
         let file = File::create(path).expect("create");
-        Self { writer: mcap::WriteOptions::new().create(BufWriter::new(file)).expect("writer") }
+        Self { writer: options.create(BufWriter::new(file)).expect("writer") }
     }
 
     /// A channel on `topic` with schema `schema` (JSON encoding); returns its id.

@@ -6,6 +6,7 @@
 //! stamp = "header"            # or "log_time"
 //! sync = "exact"              # or "imu"
 //! reorder_window_s = 0.5
+//! mcap_crc = "check"          # or "skip"
 //! [input.csv]                 # any CSV layout (see [`CsvMapping`])
 //! time = { column = "t", unit = "s" }
 //! gyro = { columns = ["gx", "gy", "gz"], unit = "deg/s" }
@@ -30,6 +31,10 @@ pub struct InputSpec {
     /// MCAP: messages may arrive out of time order by up to this much and are re-ordered, s.
     /// Later than that is an error naming the topic and message. Default 0.5.
     pub reorder_window_s: f64,
+    /// MCAP: `"check"` (default) fails on a chunk, data or summary CRC that does not match
+    /// (naming the chunk); `"skip"` reads a file whose CRCs are wrong. A stored CRC of 0 means
+    /// "not computed" and passes.
+    pub mcap_crc: McapCrc,
     /// CSV column mapping. When set it is used for every CSV input instead of layout sniffing.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub csv: Option<CsvMapping>,
@@ -42,6 +47,7 @@ impl Default for InputSpec {
             stamp: StampSource::Header,
             sync: SyncPolicy::Exact,
             reorder_window_s: 0.5,
+            mcap_crc: McapCrc::Check,
             csv: None,
         }
     }
@@ -93,6 +99,17 @@ pub enum StampSource {
     Header,
     /// The MCAP log time (when the recorder received it).
     LogTime,
+}
+
+/// Whether MCAP CRCs are checked (`[input] mcap_crc`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum McapCrc {
+    /// Chunk, data section and summary section CRCs must match (the default).
+    #[default]
+    Check,
+    /// No CRC is checked (a file known to carry wrong CRCs).
+    Skip,
 }
 
 /// How readings that arrive at different times become samples.

@@ -42,7 +42,7 @@ pub use csv_map::{ColumnRef, CsvMapping, MappedCsvReader};
 pub use error::IoError;
 pub use estimate_csv::{EstimateCsvHeader, EstimateCsvWriter, EstimateTable, read_estimate_csv};
 pub use input::{RecordSource, open_input, open_input_with};
-pub use input_spec::{InputSpec, StampSource, SyncPolicy, Topics};
+pub use input_spec::{InputSpec, McapCrc, StampSource, SyncPolicy, Topics};
 pub use mcap_in::McapReader;
 pub use mcap_out::{EstimateMcapWriter, McapOutputHeader, SimMcapWriter};
 pub use output::{EstimateSink, OutputFormat, OutputHeader, create_output};

@@ -9,6 +9,7 @@ use mcap::records::Record as McapRecord;
 
 use super::feed::{ByteFeed, DriveError, Step, describe};
 use crate::error::IoError;
+use crate::input_spec::McapCrc;
 
 /// One channel of an MCAP file.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -54,10 +55,14 @@ impl McapInventory {
 
 /// Reads `path` front to back and lists what it holds; errors name the file and byte offset.
 pub fn inventory(path: impl AsRef<Path>) -> Result<McapInventory, IoError> {
-    let path = path.as_ref();
+    inventory_with(path.as_ref(), McapCrc::Check)
+}
+
+/// [`inventory`] with CRC checks on or off.
+pub(crate) fn inventory_with(path: &Path, crc: McapCrc) -> Result<McapInventory, IoError> {
     let file =
         File::open(path).map_err(|source| IoError::Open { path: path.to_path_buf(), source })?;
-    let mut feed = ByteFeed::new(Box::new(file));
+    let mut feed = ByteFeed::new(Box::new(file), crc);
     let mut inv = McapInventory::default();
     let mut schemas: Vec<(u16, String, String)> = Vec::new();
     let format = |offset: u64, messages: u64, reason: String| IoError::McapFormat {

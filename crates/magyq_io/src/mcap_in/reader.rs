@@ -9,7 +9,7 @@ use mcap::records::{Record as McapRecord, op};
 use super::channels::{ChannelInfo, ChannelTable, Encoding, Role, Route};
 use super::decode::decode;
 use super::feed::{ByteFeed, DriveError, FeedError, Step, describe};
-use super::inventory::inventory;
+use super::inventory::inventory_with;
 use super::merge::Merger;
 use super::summary::read_declared;
 use crate::error::IoError;
@@ -25,7 +25,9 @@ use crate::stats::ReaderStats;
 /// µT). Readings of different topics are merged by time ([`crate::SyncPolicy::Exact`]): readings
 /// with the same stamp share a sample, the other sensors are `None`. Time stamps are the header
 /// stamps or the log times ([`StampSource`]); messages up to `reorder_window_s` out of order are
-/// re-ordered, later ones are an error. Messages on other topics are skipped and counted. A
+/// re-ordered, later ones are an error. Chunk, data and summary CRCs are checked unless
+/// `[input] mcap_crc = "skip"` (a chunk's before any of its messages is used; errors name the
+/// chunk's index and offset). Messages on other topics are skipped and counted. A
 /// truncated or corrupt file, an undecodable message, a topic that is missing or has the wrong
 /// schema: errors naming the file and the position (byte offset, message index, topic).
 pub struct McapReader {
@@ -72,7 +74,7 @@ impl McapReader {
                 }
             }
             _ => {
-                let Ok(inv) = inventory(path) else { return Ok(r) };
+                let Ok(inv) = inventory_with(path, spec.mcap_crc) else { return Ok(r) };
                 for c in &inv.channels {
                     let info = ChannelInfo {
                         id: c.id,
@@ -106,7 +108,7 @@ impl McapReader {
         spec.validate().map_err(IoError::InputSpec)?;
         Ok(Self {
             path: path.clone(),
-            feed: ByteFeed::new(Box::new(source)),
+            feed: ByteFeed::new(Box::new(source), spec.mcap_crc),
             state: State {
                 path,
                 table: ChannelTable::new(&spec.topics),
