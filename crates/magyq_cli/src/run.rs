@@ -164,10 +164,11 @@ fn sensor_note(s: &ReaderStats, spec: &InputSpec) -> Option<String> {
             s.rows
         ));
     }
-    if s.missing_gyro > 0 && spec.sync == magyq_io::SyncPolicy::Exact {
+    let exact = matches!(spec.sync, magyq_io::SyncPolicy::Exact | magyq_io::SyncPolicy::Auto);
+    if s.missing_gyro > 0 && exact {
         return Some(format!(
             "{} of {} samples have no gyroscope reading (sensors at different times): the \
-             static-period initialisation needs one at every sample; try [input] sync = \"imu\"",
+             static-period initialisation needs one at every sample; try [input] sync = \"imu\" or \"nearest\"",
             s.missing_gyro, s.rows
         ));
     }

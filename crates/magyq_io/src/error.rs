@@ -203,6 +203,14 @@ pub enum IoError {
         /// What is wrong and what to do.
         reason: String,
     },
+    /// The `[input] sync` policy does not fit the recording's stamps.
+    #[error("{}: {reason}", path.display())]
+    Sync {
+        /// The file or bag folder.
+        path: PathBuf,
+        /// What the stamps show and which policy fits.
+        reason: String,
+    },
     /// The `[input]` table is invalid.
     #[error("{0}")]
     InputSpec(magyq_spec::SpecError),

@@ -10,7 +10,7 @@ use crate::bag::{BagReader, SQLITE_MAGIC, sqlite_bag_error};
 use crate::broad::{BroadReader, looks_like_broad};
 use crate::csv_map::MappedCsvReader;
 use crate::error::IoError;
-use crate::input_spec::{InputSpec, SyncPolicy};
+use crate::input_spec::InputSpec;
 use crate::layouts::{self, Builtin};
 use crate::lines::LineSource;
 use crate::mcap_in::{MCAP_MAGIC, McapReader};
@@ -18,7 +18,7 @@ use crate::preamble::read_preamble;
 use crate::record::Record;
 use crate::score_mask::ScoreMask;
 use crate::stats::ReaderStats;
-use crate::sync::ImuSynced;
+use crate::sync::apply_sync;
 
 /// A stream of records from some input, with a description and running counters.
 pub trait RecordSource: Iterator<Item = Result<Record, IoError>> + Send {
@@ -141,14 +141,13 @@ pub fn open_input(path: &Path) -> Result<Box<dyn RecordSource>, IoError> {
 ///   is recognised from the header line: BROAD, tyrex merged CSV, x-io Fusion sample. An
 ///   unrecognised header is [`IoError::UnknownLayout`].
 ///
-/// `spec.sync = "imu"` wraps the reader in [`ImuSynced`].
+/// `spec.sync` then applies: `"imu"` wraps the reader in [`crate::ImuSynced`], `"nearest"` in
+/// [`crate::NearestSynced`]; `"auto"` and `"exact"` read the first samples ahead (see
+/// [`crate::SyncPolicy`]).
 pub fn open_input_with(path: &Path, spec: &InputSpec) -> Result<Box<dyn RecordSource>, IoError> {
     spec.validate().map_err(IoError::InputSpec)?;
-    let source = open_layout(path, spec)?;
-    Ok(match spec.sync {
-        SyncPolicy::Exact => source,
-        SyncPolicy::Imu => Box::new(ImuSynced::new(source)),
-    })
+    let (source, mcap) = open_layout(path, spec)?;
+    apply_sync(source, spec.sync, mcap, path)
 }
 
 impl RecordSource for Box<dyn RecordSource> {
@@ -173,18 +172,24 @@ impl RecordSource for Box<dyn RecordSource> {
     }
 }
 
-fn open_layout(path: &Path, spec: &InputSpec) -> Result<Box<dyn RecordSource>, IoError> {
+/// The reader of `path`'s layout, and whether it reads MCAP.
+fn open_layout(path: &Path, spec: &InputSpec) -> Result<(Box<dyn RecordSource>, bool), IoError> {
     if path.is_dir() {
-        return Ok(Box::new(BagReader::open(path, spec)?));
+        return Ok((Box::new(BagReader::open(path, spec)?), true));
     }
     let magic = file_magic(path)?;
     let named = |ext: &str| path.extension().is_some_and(|e| e.eq_ignore_ascii_case(ext));
     if named("mcap") || magic.starts_with(MCAP_MAGIC) {
-        return Ok(Box::new(McapReader::open(path, spec)?));
+        return Ok((Box::new(McapReader::open(path, spec)?), true));
     }
     if named("db3") || magic.starts_with(SQLITE_MAGIC) {
         return Err(sqlite_bag_error(path));
     }
+    Ok((open_csv(path, spec)?, false))
+}
+
+/// The reader of a CSV input: `spec.csv`, or the layout its header shows.
+fn open_csv(path: &Path, spec: &InputSpec) -> Result<Box<dyn RecordSource>, IoError> {
     if let Some(mapping) = &spec.csv {
         return Ok(Box::new(MappedCsvReader::open(path, mapping)?));
     }

@@ -4,7 +4,7 @@
 //! [input]
 //! topics = { imu = "/imu/data", mag = "/imu/mag" }   # MCAP topics per sensor
 //! stamp = "header"            # or "log_time"
-//! sync = "exact"              # or "imu"
+//! sync = "auto"               # or "exact", "imu", "nearest"
 //! reorder_window_s = 0.5
 //! mcap_crc = "check"          # or "skip"
 //! [input.csv]                 # any CSV layout (see [`CsvMapping`])
@@ -26,7 +26,7 @@ pub struct InputSpec {
     pub topics: Topics,
     /// MCAP: which time stamp a message gets. Default `"header"`.
     pub stamp: StampSource,
-    /// How readings of different sensors become samples. Default `"exact"`.
+    /// How readings of different sensors become samples. Default `"auto"`.
     pub sync: SyncPolicy,
     /// MCAP: messages may arrive out of time order by up to this much and are re-ordered, s.
     /// Later than that is an error naming the topic and message. Default 0.5.
@@ -45,7 +45,7 @@ impl Default for InputSpec {
         Self {
             topics: Topics::default(),
             stamp: StampSource::Header,
-            sync: SyncPolicy::Exact,
+            sync: SyncPolicy::Auto,
             reorder_window_s: 0.5,
             mcap_crc: McapCrc::Check,
             csv: None,
@@ -116,15 +116,25 @@ pub enum McapCrc {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SyncPolicy {
-    /// One sample per distinct reading time; readings with the same time stamp share a sample,
-    /// the other sensors are `None` (the default).
+    /// MCAP (files, bag folders): `"imu"` when a magnetometer reading among the first samples
+    /// (up to 2000, or 50 magnetometer readings) has no gyroscope reading at its stamp, else
+    /// `"exact"`; the input's description says when it chose `"imu"`. CSV: `"exact"` (each row
+    /// as written). The default.
     #[default]
+    Auto,
+    /// One sample per distinct reading time; readings with the same time stamp share a sample,
+    /// the other sensors are `None`. On MCAP input, magnetometer stamps of their own among the
+    /// first samples are an error suggesting `"imu"` or `"nearest"`.
     Exact,
     /// One sample per gyroscope reading: a magnetometer reading is attached to the next sample
     /// that has a gyroscope reading (delayed by at most one gyroscope period; counted in
     /// [`crate::ReaderStats::mag_attached_to_imu`]). For filters whose initialisation needs the
     /// gyroscope at every sample.
     Imu,
+    /// One sample per gyroscope reading, each magnetometer reading at the gyroscope sample
+    /// nearest in time if within half a gyroscope period, else dropped (counted; see
+    /// [`crate::NearestSynced`]). For drivers that stamp the magnetometer just after the IMU.
+    Nearest,
 }
 
 #[cfg(test)]
@@ -139,7 +149,7 @@ mod tests {
         .unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(s.topics.imu.as_deref(), Some("/imu/data"));
         assert_eq!(s.stamp, StampSource::LogTime);
-        assert_eq!(s.sync, SyncPolicy::Exact);
+        assert_eq!(s.sync, SyncPolicy::Auto);
         assert_eq!(s.reorder_window_s, 0.5);
         assert!(s.validate().is_ok());
         let back: InputSpec =

@@ -50,4 +50,4 @@ pub use record::{Record, Truth};
 pub use score_mask::ScoreMask;
 pub use sim_csv::{SimCsvHeader, SimCsvReader, SimCsvRow, SimCsvWriter};
 pub use stats::ReaderStats;
-pub use sync::ImuSynced;
+pub use sync::{ImuSynced, NearestSynced};

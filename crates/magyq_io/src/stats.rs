@@ -32,8 +32,14 @@ pub struct ReaderStats {
     pub flagged_unavailable: u64,
     /// `sync = "imu"`: magnetometer readings moved to the next gyroscope sample.
     pub mag_attached_to_imu: u64,
-    /// `sync = "imu"`: magnetometer readings dropped because a newer one arrived first.
+    /// `sync = "imu"`: magnetometer readings dropped because a newer one arrived first;
+    /// `sync = "nearest"`: because a nearer one went to the same gyroscope sample.
     pub mag_superseded: u64,
+    /// `sync = "nearest"`: magnetometer readings moved to the nearest gyroscope sample.
+    pub mag_attached_nearest: u64,
+    /// `sync = "nearest"`: magnetometer readings farther than half a gyroscope period from
+    /// every gyroscope sample, dropped.
+    pub mag_dropped_far: u64,
 }
 
 impl ReaderStats {
@@ -44,6 +50,13 @@ impl ReaderStats {
         self.missing_acc += u64::from(r.sample.acc_b.is_none());
         self.missing_mag += u64::from(r.sample.mag_b_ut.is_none());
         self.missing_truth += u64::from(r.truth.is_none_or(|t| t.q_nav_from_body.is_none()));
+    }
+
+    /// Takes a counted record out again (read ahead, delivered later).
+    pub(crate) fn uncount(&mut self, r: &Record) {
+        let mut one = ReaderStats::default();
+        one.count(r);
+        *self = self.without_rows(&one);
     }
 
     /// Adds the counters of another part of the same recording (a bag's next file).
@@ -59,6 +72,30 @@ impl ReaderStats {
         self.flagged_unavailable += o.flagged_unavailable;
         self.mag_attached_to_imu += o.mag_attached_to_imu;
         self.mag_superseded += o.mag_superseded;
+        self.mag_attached_nearest += o.mag_attached_nearest;
+        self.mag_dropped_far += o.mag_dropped_far;
+    }
+
+    /// Takes out the rows of `ahead` (read but not yet delivered).
+    pub(crate) fn without_rows(mut self, ahead: &ReaderStats) -> Self {
+        self.rows -= ahead.rows.min(self.rows);
+        self.missing_gyro -= ahead.missing_gyro.min(self.missing_gyro);
+        self.missing_acc -= ahead.missing_acc.min(self.missing_acc);
+        self.missing_mag -= ahead.missing_mag.min(self.missing_mag);
+        self.missing_truth -= ahead.missing_truth.min(self.missing_truth);
+        self
+    }
+
+    /// Row counters of a wrapper (`rows`, `missing_*`, its own policies) with the message
+    /// counters of the source it wraps.
+    pub(crate) fn over(self, inner: &ReaderStats) -> Self {
+        ReaderStats {
+            messages: inner.messages,
+            skipped_messages: inner.skipped_messages,
+            duplicate_readings: inner.duplicate_readings,
+            flagged_unavailable: inner.flagged_unavailable,
+            ..self
+        }
     }
 
     /// Named non-zero counters beyond the row counts, for a run summary.
@@ -70,6 +107,8 @@ impl ReaderStats {
             ("flagged_unavailable", self.flagged_unavailable),
             ("mag_attached_to_imu", self.mag_attached_to_imu),
             ("mag_superseded", self.mag_superseded),
+            ("mag_attached_nearest", self.mag_attached_nearest),
+            ("mag_dropped_far", self.mag_dropped_far),
         ]
         .into_iter()
         .filter(|(_, n)| *n > 0)

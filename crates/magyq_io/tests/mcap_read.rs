@@ -99,7 +99,8 @@ fn multirate_messages_are_merged_in_time_order() -> TestResult {
     let dir = tempfile::tempdir()?;
     let path = dir.path().join("multi.mcap");
     let written = multirate_bag(&path);
-    let mut src = open_input(&path)?;
+    // the reader itself merges by exact stamps (`open_input` now applies sync = "auto")
+    let mut src = McapReader::open(&path, &InputSpec::default())?;
     let rows: Vec<Record> = src.by_ref().collect::<Result<_, _>>()?;
     let n_mag = rows.iter().filter(|r| r.sample.mag_b_ut.is_some()).count();
     assert_eq!(rows.iter().filter(|r| r.sample.gyro_b.is_some()).count(), 400);
@@ -131,6 +132,19 @@ fn multirate_messages_are_merged_in_time_order() -> TestResult {
     // attached to the next IMU stamp: 10 ms grid, mag at +3 ms → shifted by 7 ms
     let first = synced.iter().find(|r| r.sample.mag_b_ut.is_some()).ok_or("mag")?;
     assert_eq!(first.sample.t_ns, 1_010_000_000);
+
+    // the default, sync = "auto", sees the magnetometer's own stamps and chooses "imu"
+    let mut src = open_input(&path)?;
+    let auto: Vec<Record> = src.by_ref().collect::<Result<_, _>>()?;
+    assert_eq!(auto, synced);
+    assert_eq!(src.stats(), s);
+    let text = src.describe();
+    assert!(text.contains("[sync = \"auto\" chose \"imu\": "), "{text}");
+    // an explicit sync = "exact" is refused with the policies that fit
+    let spec = InputSpec { sync: SyncPolicy::Exact, ..InputSpec::default() };
+    let err = open_input_with(&path, &spec).err().map(|e| e.to_string()).unwrap_or_default();
+    assert!(err.contains("multi.mcap") && err.contains("sync = \"exact\""), "{err}");
+    assert!(err.contains("sync = \"imu\"") && err.contains("\"nearest\""), "{err}");
     Ok(())
 }
 

@@ -17,12 +17,19 @@ pub struct ImuSynced<S> {
     inner: S,
     held_mag: Option<Vector3<f64>>,
     stats: ReaderStats,
+    label: String,
 }
 
 impl<S: RecordSource> ImuSynced<S> {
     /// Wraps `inner`.
     pub fn new(inner: S) -> Self {
-        Self { inner, held_mag: None, stats: ReaderStats::default() }
+        let label = " [sync = \"imu\"]".to_owned();
+        Self { inner, held_mag: None, stats: ReaderStats::default(), label }
+    }
+
+    /// Wraps `inner`, described with `label` (how the policy was chosen).
+    pub(crate) fn labelled(inner: S, label: String) -> Self {
+        Self { label, ..Self::new(inner) }
     }
 
     fn sync(&mut self, mut r: Record) -> Option<Record> {
@@ -66,7 +73,7 @@ impl<S: RecordSource> Iterator for ImuSynced<S> {
 
 impl<S: RecordSource> RecordSource for ImuSynced<S> {
     fn describe(&self) -> String {
-        format!("{} [sync = \"imu\"]", self.inner.describe())
+        format!("{}{}", self.inner.describe(), self.label)
     }
 
     fn sensors(&self) -> Option<magyq_sensors::SensorSet> {
@@ -74,14 +81,7 @@ impl<S: RecordSource> RecordSource for ImuSynced<S> {
     }
 
     fn stats(&self) -> ReaderStats {
-        let inner = self.inner.stats();
-        ReaderStats {
-            messages: inner.messages,
-            skipped_messages: inner.skipped_messages,
-            duplicate_readings: inner.duplicate_readings,
-            flagged_unavailable: inner.flagged_unavailable,
-            ..self.stats
-        }
+        self.stats.over(&self.inner.stats())
     }
 
     fn nominal_rate_hz(&self) -> Option<f64> {
