@@ -35,6 +35,9 @@ pub struct CompareArgs {
     /// (repeatable); a missing or mismatched file is a failed run of that column.
     #[arg(long = "reference-dir", value_name = "DIR")]
     pub reference_dir: Vec<PathBuf>,
+    /// `--input-map`, `--topics`: the recordings' mapping over each config's `[input]`.
+    #[command(flatten)]
+    pub input_map: crate::InputMapArgs,
     /// Print nothing but errors (and the JSON if `--json -`).
     #[arg(long)]
     pub quiet: bool,
@@ -60,14 +63,21 @@ pub(crate) fn fail_on_errors(report: &CompareReport) -> Result<(), CliError> {
 }
 
 pub(crate) fn run(args: &CompareArgs) -> Result<(), CliError> {
-    let configs = load_configs(&args.configs)?;
+    let mapping = args.input_map.load()?;
+    let mut configs = load_configs(&args.configs)?;
+    for c in &mut configs {
+        c.config.input = mapping.apply(c.config.input.take());
+    }
     let references = load_references(&args.reference_dir, &configs)?;
     let recordings = collect_recordings(&args.input).map_err(CliError::run)?;
     crate::fixed_cv::check(args.cv, recordings.len())?;
     let mut outputs = Outputs::new(args.quiet);
     json_out::declare(&mut outputs, args.json.as_deref())?;
-    let inputs: Vec<PathBuf> =
-        recording_files(&recordings).map(PathBuf::from).chain(config_files(&configs)).collect();
+    let inputs: Vec<PathBuf> = recording_files(&recordings)
+        .map(PathBuf::from)
+        .chain(config_files(&configs))
+        .chain(mapping.file.clone())
+        .collect();
     outputs.prepare(&inputs)?;
     let columns = configs.len() + references.len();
     let bar = RunBar::new((columns * recordings.len()) as u64, args.quiet);

@@ -35,13 +35,19 @@ pub struct RunArgs {
     /// flags and gated updates on one time axis.
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// `--input-map`, `--topics`: the recording's mapping over the config's `[input]`.
+    #[command(flatten)]
+    pub input_map: crate::InputMapArgs,
     /// Print nothing but errors.
     #[arg(long)]
     pub quiet: bool,
 }
 
 pub(crate) fn run(args: &RunArgs) -> Result<(), CliError> {
-    let (cfg, mut filter) = FilterConfig::load_and_build(&args.config).map_err(CliError::config)?;
+    let (mut cfg, mut filter) =
+        FilterConfig::load_and_build(&args.config).map_err(CliError::config)?;
+    let mapping = args.input_map.load()?;
+    cfg.input = mapping.apply(cfg.input.take());
     let spec = cfg.input.clone().unwrap_or_default();
     let config_name = args.config.display();
     spec.validate().map_err(|e| CliError::config(anyhow::anyhow!("{config_name}: {e}")))?;
@@ -53,7 +59,8 @@ pub(crate) fn run(args: &RunArgs) -> Result<(), CliError> {
     if let Some(p) = &args.plot {
         outputs.declare(Some("--plot"), p)?;
     }
-    outputs.prepare([&args.config, &args.input])?;
+    let inputs = [&args.config, &args.input].into_iter().chain(mapping.file.as_ref());
+    outputs.prepare(inputs)?;
     let mut source = open_input_with(&args.input, &spec).map_err(CliError::run)?;
     check_sensors(filter.as_ref(), source.as_ref(), &args.input.display().to_string())?;
     let names = filter.diagnostic_names().to_vec();

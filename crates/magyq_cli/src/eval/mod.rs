@@ -51,6 +51,9 @@ pub struct EvalArgs {
     /// their `filter=` (repeatable); a missing or mismatched file is a failed run of that column.
     #[arg(long = "reference-dir", value_name = "DIR")]
     pub reference_dir: Vec<PathBuf>,
+    /// `--input-map`, `--topics`: the recordings' mapping over each config's `[input]`.
+    #[command(flatten)]
+    pub input_map: crate::InputMapArgs,
     /// Print nothing but errors.
     #[arg(long)]
     pub quiet: bool,
@@ -71,11 +74,15 @@ pub(crate) fn run(args: &EvalArgs) -> Result<(), CliError> {
         return crate::tune::run_from_eval(args, spec);
     }
     let tyrex_defaults = args.configs.is_empty() && args.dataset == Dataset::Tyrex;
-    let configs = if tyrex_defaults {
+    let mapping = args.input_map.load()?;
+    let mut configs = if tyrex_defaults {
         tyrex_configs().map_err(CliError::config)?
     } else {
         load_configs(&args.configs)?
     };
+    for c in &mut configs {
+        c.config.input = mapping.apply(c.config.input.take());
+    }
     let references = load_references(&args.reference_dir, &configs)?;
     let mut prepared = dataset::prepare(args)?;
     crate::fixed_cv::check(args.cv, prepared.recordings.len())?;
@@ -86,6 +93,7 @@ pub(crate) fn run(args: &EvalArgs) -> Result<(), CliError> {
         .map(PathBuf::from)
         .chain(config_files(&configs))
         .chain(metadata)
+        .chain(mapping.file.clone())
         .collect();
     files.prepare(&inputs)?;
     if tyrex_defaults {
