@@ -74,7 +74,7 @@ impl EstimateSink for EstimateCsvWriter {
         q: Option<&Quat>,
         diagnostics: &[f64],
     ) -> Result<(), IoError> {
-        self.write_row(record.sample.t_s(), q, diagnostics)
+        self.write_row(record.sample.t_ns, q, diagnostics)
     }
 
     fn finish(self: Box<Self>, _summary: &[(String, String)]) -> Result<Staged, IoError> {

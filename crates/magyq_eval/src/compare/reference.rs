@@ -92,7 +92,7 @@ pub enum ReferenceError {
         recording: String,
         /// Sample index.
         index: usize,
-        /// The sample's time, s.
+        /// The sample's time, s after the file's `t0_ns`.
         expected: f64,
         /// The row's `t_s`.
         got: f64,
@@ -260,11 +260,16 @@ impl ReferenceDir {
                 got: table.rows.len(),
             });
         }
-        for (index, (row, r)) in table.rows.iter().zip(records).enumerate() {
-            let (got, expected) = (row[0], r.sample.t_s());
-            // written as the sample's time, the row's t_s is within rounding of it (NaN fails)
-            let close = (got - expected).abs() <= TIME_TOLERANCE_S;
+        for (index, r) in records.iter().enumerate() {
+            // t0_ns + t_s is the sample's stamp (within rounding for absolute t_s; NaN fails)
+            let got_ns = table.t_ns(index);
+            let close = got_ns.is_some_and(|t| {
+                (i128::from(t) - i128::from(r.sample.t_ns)).abs() as f64 <= TIME_TOLERANCE_S * 1e9
+            });
             if !close {
+                // both as the file counts: seconds after its t0_ns
+                let expected = (i128::from(r.sample.t_ns) - i128::from(table.t0_ns)) as f64 * 1e-9;
+                let got = table.rows.get(index).map_or(f64::NAN, |row| row[0]);
                 return Err(ReferenceError::Time {
                     path: path.to_path_buf(),
                     line: index as u64 + 3,
@@ -337,7 +342,7 @@ mod tests {
             EstimateCsvHeader { version: "0.1.0", filter, frame: Frame::Ned, extra_columns: &[] };
         let mut w = EstimateCsvWriter::create(dir.join(format!("{stem}.csv")), &header).unwrap();
         for i in 0..n {
-            w.write_row(i as f64 * 0.01, (i > 0).then_some(&q), &[]).unwrap();
+            w.write_row(i as i64 * 10_000_000, (i > 0).then_some(&q), &[]).unwrap();
         }
         w.finish().unwrap();
     }

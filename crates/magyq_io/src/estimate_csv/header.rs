@@ -81,9 +81,11 @@ pub(crate) struct ParsedComment {
     pub(crate) version: String,
     pub(crate) filter: String,
     pub(crate) frame: Frame,
+    /// `t0_ns=`: the stamp `t_s` counts from, ns (0 when absent: `t_s` is absolute).
+    pub(crate) t0_ns: i64,
 }
 
-/// Parses `# magyq <version>; filter=<name>; frame=<ned|enu>[; …]`.
+/// Parses `# magyq <version>; filter=<name>; frame=<ned|enu>[; t0_ns=<ns>][; …]`.
 pub(crate) fn parse_comment_line(line: &str) -> Result<ParsedComment, String> {
     let Some(rest) = line.strip_prefix(COMMENT_PREFIX) else {
         return Err(format!("expected a line starting with {COMMENT_PREFIX:?}, got {line:?}"));
@@ -102,5 +104,11 @@ pub(crate) fn parse_comment_line(line: &str) -> Result<ParsedComment, String> {
     };
     let frame =
         frame.parse::<Frame>().map_err(|_| format!("frame {frame:?} is not 'ned' or 'enu'"))?;
-    Ok(ParsedComment { version: version.to_string(), filter: filter.to_string(), frame })
+    let mut t0_ns = 0;
+    for item in items {
+        if let Some(v) = item.strip_prefix("t0_ns=") {
+            t0_ns = v.parse().map_err(|_| format!("t0_ns={v:?} is not an integer (ns)"))?;
+        }
+    }
+    Ok(ParsedComment { version: version.to_string(), filter: filter.to_string(), frame, t0_ns })
 }

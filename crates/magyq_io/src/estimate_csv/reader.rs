@@ -19,11 +19,21 @@ pub struct EstimateTable {
     pub frame: Frame,
     /// All column names, starting with `t_s,qw,qx,qy,qz`.
     pub columns: Vec<String>,
-    /// One row per sample, `columns.len()` values each.
+    /// The stamp `t_s` counts from (the comment line's `t0_ns`; 0 without one), ns.
+    pub t0_ns: i64,
+    /// One row per sample, `columns.len()` values each (`t_s` relative to `t0_ns`).
     pub rows: Vec<Vec<f64>>,
 }
 
 impl EstimateTable {
+    /// The stamp of row `i`, `t0_ns + t_s`, ns (`None` if absent, not finite or out of range).
+    pub fn t_ns(&self, i: usize) -> Option<i64> {
+        let rel_ns = (self.rows.get(i)?[0] * 1e9).round();
+        // `as` saturates; the bounds keep i64::MIN/MAX out
+        let rel_ns = (rel_ns.is_finite() && rel_ns.abs() < 9.2e18).then_some(rel_ns as i64)?;
+        self.t0_ns.checked_add(rel_ns)
+    }
+
     /// Index of the column called `name`.
     pub fn column_index(&self, name: &str) -> Option<usize> {
         self.columns.iter().position(|c| c == name)
@@ -48,6 +58,8 @@ pub struct EstimateCsvInfo {
     pub frame: Frame,
     /// All column names, starting with `t_s,qw,qx,qy,qz`.
     pub columns: Vec<String>,
+    /// The stamp `t_s` counts from, ns (0 without `t0_ns`).
+    pub t0_ns: i64,
 }
 
 /// Reads and validates the two header lines.
@@ -66,7 +78,13 @@ fn read_header(src: &mut LineSource, path: &Path) -> Result<EstimateCsvInfo, IoE
             format!("header must start with t_s,qw,qx,qy,qz, got {header:?}"),
         ));
     }
-    Ok(EstimateCsvInfo { version: meta.version, filter: meta.filter, frame: meta.frame, columns })
+    Ok(EstimateCsvInfo {
+        version: meta.version,
+        filter: meta.filter,
+        frame: meta.frame,
+        columns,
+        t0_ns: meta.t0_ns,
+    })
 }
 
 /// Reads only the two header lines of an estimate CSV (version, filter, frame, columns);
@@ -81,12 +99,12 @@ pub fn read_estimate_header(path: impl AsRef<Path>) -> Result<EstimateCsvInfo, I
 pub fn read_estimate_csv(path: impl AsRef<Path>) -> Result<EstimateTable, IoError> {
     let path = path.as_ref();
     let mut src = LineSource::open(path)?;
-    let EstimateCsvInfo { version, filter, frame, columns } = read_header(&mut src, path)?;
+    let EstimateCsvInfo { version, filter, frame, columns, t0_ns } = read_header(&mut src, path)?;
     let mut rows = Vec::new();
     while let Some(line) = src.next_located()? {
         rows.push(parse_row(line.path, line.number, line.text, &columns)?);
     }
-    Ok(EstimateTable { version, filter, frame, columns, rows })
+    Ok(EstimateTable { version, filter, frame, columns, t0_ns, rows })
 }
 
 /// Parses one data row; the field count must match the header.

@@ -20,15 +20,20 @@ fn round_trip_keeps_every_bit() -> TestResult {
     let extra = vec!["nis_mag".to_string(), "bias_x".to_string()];
     let mut w = EstimateCsvWriter::create(&path, &header(&extra))?;
     let q = quat(0.1_f64.sqrt(), -0.3, 1.0 / 3.0, 0.0);
-    w.write_row(0.0, Some(&q), &[1e-300, -0.0])?;
-    w.write_row(0.0035, None, &[f64::NAN, f64::INFINITY])?;
-    w.write_row(1.0 / 7.0, Some(&q), &[123_456_789.123_456_78, f64::MIN_POSITIVE])?;
+    // a bag's stamps: 1.7e9 s, which an f64 of absolute seconds holds to 0.24 µs only
+    let t0 = 1_700_000_000_123_456_789;
+    w.write_row(t0, Some(&q), &[1e-300, -0.0])?;
+    w.write_row(t0 + 3_500_000, None, &[f64::NAN, f64::INFINITY])?;
+    w.write_row(t0 + 142_857_143, Some(&q), &[123_456_789.123_456_78, f64::MIN_POSITIVE])?;
     assert_eq!(w.rows_written(), 3);
     w.finish()?;
 
     let text = std::fs::read_to_string(&path)?;
     let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("# magyq 0.1.0; filter=magyq; frame=ned"));
+    assert_eq!(
+        lines.next(),
+        Some("# magyq 0.1.0; filter=magyq; frame=ned; t0_ns=1700000000123456789")
+    );
     assert_eq!(lines.next(), Some("t_s,qw,qx,qy,qz,nis_mag,bias_x"));
     assert_eq!(lines.nth(1), Some("0.0035,NaN,NaN,NaN,NaN,NaN,inf"));
 
@@ -43,8 +48,11 @@ fn round_trip_keeps_every_bit() -> TestResult {
     assert_eq!(t.rows[1][6], f64::INFINITY);
     assert_eq!(
         t.rows[2],
-        [1.0 / 7.0, q[0], q[1], q[2], q[3], 123_456_789.123_456_78, f64::MIN_POSITIVE]
+        [0.142_857_143, q[0], q[1], q[2], q[3], 123_456_789.123_456_78, f64::MIN_POSITIVE]
     );
+    assert_eq!(t.t0_ns, t0);
+    let stamps: Vec<Option<i64>> = (0..4).map(|i| t.t_ns(i)).collect();
+    assert_eq!(stamps, [Some(t0), Some(t0 + 3_500_000), Some(t0 + 142_857_143), None]);
     assert_eq!(t.quat(0), Some(q));
     assert_eq!(t.quat(1), None);
     assert_eq!(t.column_index("bias_x"), Some(6));
@@ -84,7 +92,7 @@ fn dropped_writer_leaves_existing_file_untouched() -> TestResult {
     std::fs::write(&path, "good output\n")?;
     {
         let mut w = EstimateCsvWriter::create(&path, &header(&[]))?;
-        w.write_row(0.0, None, &[])?;
+        w.write_row(0, None, &[])?;
         // dropped: the run failed
     }
     assert_eq!(std::fs::read_to_string(&path)?, "good output\n");
@@ -109,7 +117,7 @@ fn finish_replaces_existing_file() -> TestResult {
     let path = dir.path().join("est.csv");
     std::fs::write(&path, "old\n")?;
     let mut w = EstimateCsvWriter::create(&path, &header(&[]))?;
-    w.write_row(0.5, None, &[])?;
+    w.write_row(500_000_000, None, &[])?;
     w.finish()?;
     assert_eq!(read_estimate_csv(&path)?.rows.len(), 1);
     assert_eq!(std::fs::read_dir(dir.path())?.count(), 1);
@@ -122,9 +130,9 @@ fn extras_length_must_match_header() -> TestResult {
     let path = dir.path().join("est.csv");
     let extra = vec!["a".to_string()];
     let mut w = EstimateCsvWriter::create(&path, &header(&extra))?;
-    assert!(matches!(w.write_row(0.0, None, &[]), Err(IoError::InvalidOutput { .. })));
-    assert!(matches!(w.write_row(0.0, None, &[1.0, 2.0]), Err(IoError::InvalidOutput { .. })));
-    w.write_row(0.0, None, &[1.0])?;
+    assert!(matches!(w.write_row(0, None, &[]), Err(IoError::InvalidOutput { .. })));
+    assert!(matches!(w.write_row(0, None, &[1.0, 2.0]), Err(IoError::InvalidOutput { .. })));
+    w.write_row(0, None, &[1.0])?;
     assert_eq!(w.rows_written(), 1);
     Ok(())
 }

@@ -21,25 +21,41 @@ pub struct EstimateCsvWriter {
     out: BufWriter<NamedTempFile>,
     n_extra: usize,
     rows: u64,
+    /// The two header lines without `t0_ns`, written with the first row.
+    comment: String,
+    columns: String,
+    /// The first row's stamp, ns (`t_s` is relative to it).
+    t0_ns: Option<i64>,
 }
 
 impl EstimateCsvWriter {
-    /// Validates the header, creates the temporary file and writes the two header lines.
+    /// Validates the header and creates the temporary file; the two header lines are written
+    /// with the first row (the comment line states its stamp as `t0_ns`).
     pub fn create(path: impl AsRef<Path>, header: &EstimateCsvHeader<'_>) -> Result<Self, IoError> {
         let path = path.as_ref().to_path_buf();
         header.validate(&path)?;
         let tmp = temp_file_for(&path)?;
-        let mut w =
-            Self { path, out: BufWriter::new(tmp), n_extra: header.extra_columns.len(), rows: 0 };
-        let lines = format!("{}\n{}\n", header.comment_line(), header.column_line());
-        w.out.write_all(lines.as_bytes()).map_err(|e| w.write_error(e))?;
-        Ok(w)
+        Ok(Self {
+            path,
+            out: BufWriter::new(tmp),
+            n_extra: header.extra_columns.len(),
+            rows: 0,
+            comment: header.comment_line(),
+            columns: header.column_line(),
+            t0_ns: None,
+        })
     }
 
-    /// Appends one row; `q == None` writes `NaN` for the four components.
+    /// Appends the row of the sample at `t_ns` (written as `t_s`, seconds after the first
+    /// row's stamp, exact to the ns); `q == None` writes `NaN` for the four components.
     ///
     /// `extras` must have one value per extra column.
-    pub fn write_row(&mut self, t_s: f64, q: Option<&Quat>, extras: &[f64]) -> Result<(), IoError> {
+    pub fn write_row(
+        &mut self,
+        t_ns: i64,
+        q: Option<&Quat>,
+        extras: &[f64],
+    ) -> Result<(), IoError> {
         if extras.len() != self.n_extra {
             return Err(IoError::InvalidOutput {
                 path: self.path.clone(),
@@ -51,7 +67,17 @@ impl EstimateCsvWriter {
                 ),
             });
         }
-        self.write_fields(t_s, q, extras).map_err(|e| self.write_error(e))?;
+        if self.t0_ns.is_none() {
+            self.write_header(t_ns).map_err(|e| self.write_error(e))?;
+        }
+        let t0 = self.t0_ns.unwrap_or(t_ns);
+        let Some(rel_ns) = t_ns.checked_sub(t0) else {
+            return Err(IoError::InvalidOutput {
+                path: self.path.clone(),
+                reason: format!("row {}: stamp {t_ns} ns is too far from t0 = {t0} ns", self.rows),
+            });
+        };
+        self.write_fields(rel_ns, q, extras).map_err(|e| self.write_error(e))?;
         self.rows += 1;
         Ok(())
     }
@@ -68,7 +94,10 @@ impl EstimateCsvWriter {
 
     /// Flushes and syncs the temporary file; the returned [`Staged`] output is renamed onto the
     /// target when published (see [`crate::publish`]).
-    pub fn finish_staged(self) -> Result<Staged, IoError> {
+    pub fn finish_staged(mut self) -> Result<Staged, IoError> {
+        if self.t0_ns.is_none() {
+            self.write_header(0).map_err(|e| self.write_error(e))?;
+        }
         let Self { path, out, .. } = self;
         let tmp = out
             .into_inner()
@@ -76,10 +105,29 @@ impl EstimateCsvWriter {
         Staged::from_temp(tmp, &path)
     }
 
-    /// Writes the fields of one row and its line break.
-    fn write_fields(&mut self, t_s: f64, q: Option<&Quat>, extras: &[f64]) -> std::io::Result<()> {
+    /// Writes the two header lines with `t0_ns`.
+    fn write_header(&mut self, t0_ns: i64) -> std::io::Result<()> {
+        self.t0_ns = Some(t0_ns);
+        writeln!(self.out, "{}; t0_ns={t0_ns}\n{}", self.comment, self.columns)
+    }
+
+    /// Writes the fields of one row and its line break; `t_s` as an exact decimal.
+    fn write_fields(
+        &mut self,
+        rel_ns: i64,
+        q: Option<&Quat>,
+        extras: &[f64],
+    ) -> std::io::Result<()> {
         let out = &mut self.out;
-        write!(out, "{t_s}")?;
+        let sign = if rel_ns < 0 { "-" } else { "" };
+        let abs = rel_ns.unsigned_abs();
+        let (s, ns) = (abs / 1_000_000_000, abs % 1_000_000_000);
+        if ns == 0 {
+            write!(out, "{sign}{s}")?;
+        } else {
+            let frac = format!("{ns:09}");
+            write!(out, "{sign}{s}.{}", frac.trim_end_matches('0'))?;
+        }
         match q {
             Some(q) => write!(out, ",{},{},{},{}", q[0], q[1], q[2], q[3])?,
             None => out.write_all(b",NaN,NaN,NaN,NaN")?,
