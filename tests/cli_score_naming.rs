@@ -57,3 +57,31 @@ fn a_recording_without_a_movement_mask_is_not_called_broad() {
     let text = summary(&config(dir.path(), ", scored_from_s = 2.0"), &input, dir.path());
     assert!(text.contains("RMSE against truth over 100 samples with truth with t ≥ 2 s"), "{text}");
 }
+
+fn compare(config: &Path, inputs: &[&Path]) -> String {
+    let mut cmd = Command::cargo_bin("magyq").expect("binary built");
+    cmd.args(["compare", "--configs"]).arg(config).arg("--input").args(inputs);
+    stdout(&code(&mut cmd, 0))
+}
+
+#[test]
+fn the_compare_table_names_the_metric_and_samples_of_non_broad_recordings() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let input = dir.path().join("rest.csv");
+    rest_with_truth(&input);
+    let text = compare(&config(dir.path(), ""), &[&input]);
+    assert!(!text.contains("BROAD"), "{text}");
+    assert!(
+        text.contains(
+            "RMSE against truth per recording over every sample with truth (no movement mask), \
+             total / heading / inclination (°):"
+        ),
+        "{text}"
+    );
+    let text = compare(&config(dir.path(), ", scored_from_s = 2.0"), &[&input]);
+    assert!(text.contains("per recording over samples with truth with t ≥ 2 s, total"), "{text}");
+    // BROAD recordings keep BROAD's name
+    let broad = common::data("broad/01_undisturbed_slow_rotation_A.csv.gz");
+    let text = compare(&common::config("gyint.toml"), &[&broad]);
+    assert!(text.contains("BROAD RMSE per recording, total / heading / inclination"), "{text}");
+}

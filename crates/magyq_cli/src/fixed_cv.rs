@@ -194,6 +194,8 @@ mod tests {
                     name: format!("r{i}"),
                     description: String::new(),
                     samples: 1,
+                    scored_samples: String::new(),
+                    score_mask: None,
                     runs: vec![run(v)],
                 })
                 .collect(),

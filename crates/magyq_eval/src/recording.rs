@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use magyq_io::{InputSpec, IoError, Record, RecordSource, open_input_with};
+use magyq_io::{InputSpec, IoError, Record, RecordSource, ScoreMask, open_input_with};
 use magyq_sensors::{Sensor, SensorSet};
 use nalgebra::Vector3;
 
@@ -45,6 +45,8 @@ pub struct Loaded {
     /// The sensors the input's mapping delivers (for records in memory: those present);
     /// `None` when the source could not tell.
     pub sensors: Option<SensorSet>,
+    /// Which samples with truth the metrics count (every one for records in memory).
+    pub score_mask: ScoreMask,
 }
 
 impl Recording {
@@ -77,18 +79,21 @@ impl Recording {
     /// Reads all records with `spec` (a config's `[input]`; files only) and applies the gyro
     /// correction.
     pub fn load(&self, spec: &InputSpec) -> Result<Loaded, IoError> {
-        let (description, records, sensors) = match &self.source {
+        let (description, records, sensors, score_mask) = match &self.source {
             RecordingSource::File(path) => {
                 let mut src = open_input_with(path, spec)?;
                 let records = src.by_ref().collect::<Result<Vec<Record>, IoError>>()?;
-                (src.describe(), Arc::new(records), src.sensors())
+                (src.describe(), Arc::new(records), src.sensors(), src.score_mask())
             }
-            RecordingSource::Memory { description, records } => {
-                (description.clone(), Arc::clone(records), Some(present_sensors(records)))
-            }
+            RecordingSource::Memory { description, records } => (
+                description.clone(),
+                Arc::clone(records),
+                Some(present_sensors(records)),
+                ScoreMask::AllWithTruth,
+            ),
         };
         let Some(bias) = self.gyro_bias_rad_s else {
-            return Ok(Loaded { description, records, sensors });
+            return Ok(Loaded { description, records, sensors, score_mask });
         };
         let mut corrected = (*records).clone();
         for r in &mut corrected {
@@ -100,7 +105,7 @@ impl Recording {
             "{description}; gyro bias ({:.5}, {:.5}, {:.5}) rad/s subtracted",
             bias[0], bias[1], bias[2]
         );
-        Ok(Loaded { description, records: Arc::new(corrected), sensors })
+        Ok(Loaded { description, records: Arc::new(corrected), sensors, score_mask })
     }
 }
 

@@ -31,6 +31,16 @@ impl ScoreMask {
         if parts.is_empty() { Self::AllWithTruth } else { Self::Mapped(parts.join(" and ")) }
     }
 
+    /// Which samples it covers, in words (`movement samples`, `every sample with truth (no
+    /// movement mask)`, `samples with truth where column ok is 1`).
+    pub fn samples(&self) -> String {
+        match self {
+            Self::BroadMovement => "movement samples".to_owned(),
+            Self::AllWithTruth => "every sample with truth (no movement mask)".to_owned(),
+            Self::Mapped(how) => format!("samples with truth {how}"),
+        }
+    }
+
     /// The metric's name with the samples it covers: `BROAD RMSE over 120 movement samples`,
     /// or `RMSE against truth over 120 samples with truth (…)`.
     pub fn describe(&self, n_scored: u64) -> String {

@@ -48,6 +48,11 @@ pub struct RecordingReport {
     pub description: String,
     /// Samples read.
     pub samples: u64,
+    /// Which samples the scores cover, in words (`movement samples`, …; empty if unreadable).
+    pub scored_samples: String,
+    /// The same as a value (`None` if unreadable), for tables to name the metric.
+    #[serde(skip)]
+    pub score_mask: Option<magyq_io::ScoreMask>,
     /// One outcome per config, in config order.
     pub runs: Vec<RunOutcome>,
 }

@@ -3,7 +3,7 @@
 use rayon::prelude::*;
 
 use magyq_filters::{Filter, unmet_needs};
-use magyq_io::{InputSpec, IoError, Record};
+use magyq_io::{InputSpec, IoError, Record, ScoreMask};
 
 use super::{
     CompareReport, ConfigEntry, ConfigInfo, RecordingReport, ReferenceDir, RunOutcome, RunSink,
@@ -130,12 +130,20 @@ fn compare_one(
             }
         }));
     }
-    let description = match loaded.into_iter().next() {
-        Some(Ok(l)) => l.description,
-        Some(Err(e)) => format!("unreadable: {e}"),
-        None => String::new(),
+    let (description, score_mask) = match loaded.into_iter().next() {
+        Some(Ok(l)) => (l.description, Some(l.score_mask)),
+        Some(Err(e)) => (format!("unreadable: {e}"), None),
+        None => (String::new(), None),
     };
-    RecordingReport { name: rec.name.clone(), description, samples, runs }
+    let scored_samples = score_mask.as_ref().map(ScoreMask::samples).unwrap_or_default();
+    RecordingReport {
+        name: rec.name.clone(),
+        description,
+        samples,
+        scored_samples,
+        score_mask,
+        runs,
+    }
 }
 
 fn run_one(

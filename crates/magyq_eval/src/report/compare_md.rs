@@ -6,6 +6,7 @@ use super::cells::{
     bold, broad_cell, broad_means_cell, deg, header, row, tyrex_cell, tyrex_means_cell,
 };
 use crate::compare::{CompareReport, ConfigMeans, RunOutcome};
+use magyq_io::ScoreMask;
 
 fn cell(o: Option<&RunOutcome>, tyrex: bool) -> String {
     let Some(o) = o else { return "–".to_owned() };
@@ -78,16 +79,50 @@ pub fn means_markdown(means: &[ConfigMeans]) -> String {
     s
 }
 
+/// Which samples the recordings' scores cover, for a table heading: `None` when every readable
+/// recording is scored on BROAD's movement mask, ` over <samples>` when they share one mask,
+/// else ` over each recording's scored samples: <samples> (a, b); <samples> (c)`.
+fn scored_samples(report: &CompareReport) -> Option<String> {
+    let mut groups: Vec<(&ScoreMask, Vec<&str>)> = Vec::new();
+    for r in &report.recordings {
+        let Some(m) = &r.score_mask else { continue };
+        match groups.iter_mut().find(|(g, _)| *g == m) {
+            Some((_, names)) => names.push(&r.name),
+            None => groups.push((m, vec![&r.name])),
+        }
+    }
+    match groups.as_slice() {
+        [] => None,
+        [(ScoreMask::BroadMovement, _)] => None,
+        [(m, _)] => Some(format!(" over {}", m.samples())),
+        _ => {
+            let parts: Vec<String> = groups
+                .iter()
+                .map(|(m, names)| format!("{} ({})", m.samples(), names.join(", ")))
+                .collect();
+            Some(format!(" over each recording's scored samples: {}", parts.join("; ")))
+        }
+    }
+}
+
 /// The comparison as markdown: per-recording table(s) with a mean row, the mean table with
 /// ns/sample, and the failed runs.
 pub fn compare_markdown(report: &CompareReport) -> String {
     let means = report.means();
     let tyrex = means.iter().any(|m| m.tyrex.is_some());
     let mut s = String::new();
-    let _ = writeln!(s, "BROAD RMSE per recording, total / heading / inclination (°):\n");
+    let scored = scored_samples(report);
+    let rmse = match &scored {
+        None => "BROAD RMSE per recording, total / heading / inclination (°):".to_owned(),
+        Some(over) => {
+            format!("RMSE against truth per recording{over}, total / heading / inclination (°):")
+        }
+    };
+    let _ = writeln!(s, "{rmse}\n");
     s.push_str(&per_recording(report, false, &means));
     if tyrex {
-        let _ = writeln!(s, "\ntyrex mean error angle per recording (°):\n");
+        let over = scored.unwrap_or_else(|| " over movement samples".to_owned());
+        let _ = writeln!(s, "\ntyrex mean error angle per recording{over} (°):\n");
         s.push_str(&per_recording(report, true, &means));
     }
     let _ = writeln!(s, "\nMean over recordings (filter time only in ns/sample):\n");
@@ -100,4 +135,39 @@ pub fn compare_markdown(report: &CompareReport) -> String {
         }
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::compare::RecordingReport;
+
+    fn rec(name: &str, mask: ScoreMask) -> RecordingReport {
+        RecordingReport {
+            name: name.to_owned(),
+            description: String::new(),
+            samples: 1,
+            scored_samples: mask.samples(),
+            score_mask: Some(mask),
+            runs: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn mixed_recordings_name_each_mask() {
+        let mut report = CompareReport { configs: Vec::new(), recordings: Vec::new() };
+        report.recordings.push(rec("b1", ScoreMask::BroadMovement));
+        assert_eq!(scored_samples(&report), None);
+        report.recordings.push(rec("sim", ScoreMask::AllWithTruth));
+        report.recordings.push(rec("b2", ScoreMask::BroadMovement));
+        let md = compare_markdown(&report);
+        assert!(
+            md.starts_with(
+                "RMSE against truth per recording over each recording's scored samples: \
+                 movement samples (b1, b2); every sample with truth (no movement mask) (sim), \
+                 total / heading / inclination (°):"
+            ),
+            "{md}"
+        );
+    }
 }
