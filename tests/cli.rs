@@ -35,7 +35,10 @@ fn run_writes_the_contract_csv() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next(),
-        Some(format!("# magyq {}; filter=gyint; frame=ned", env!("CARGO_PKG_VERSION")).as_str())
+        Some(
+            format!("# magyq {}; filter=gyint; frame=ned; t0_ns=0", env!("CARGO_PKG_VERSION"))
+                .as_str()
+        )
     );
     assert!(lines.next().expect("header").starts_with("t_s,qw,qx,qy,qz"));
     let rows: Vec<&str> = lines.collect();
