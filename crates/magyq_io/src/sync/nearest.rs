@@ -98,7 +98,7 @@ impl<S: RecordSource> NearestSynced<S> {
 
     /// A reading that cannot be nearer to a later gyroscope sample: to `cur` or dropped.
     fn settle_on_cur(&mut self, t_ns: i64, m: Vector3<f64>) {
-        let d = self.cur.as_ref().map(|c| t_ns - c.record.sample.t_ns);
+        let d = self.cur.as_ref().map(|c| t_ns.saturating_sub(c.record.sample.t_ns));
         match (d, self.cur.is_some()) {
             (Some(d), true) if self.within_half(d) => {
                 if let Some(c) = self.cur.as_mut() {
@@ -120,7 +120,7 @@ impl<S: RecordSource> NearestSynced<S> {
         self.held.push_back((t_ns, m));
         let half = self.period_ns().map(|p| p / 2);
         while let Some(&(t, old)) = self.held.front() {
-            let far_from_next = half.is_some_and(|h| t < t_ns - h);
+            let far_from_next = half.is_some_and(|h| t < t_ns.saturating_sub(h));
             if !far_from_next && self.held.len() <= HELD_LIMIT {
                 break;
             }
@@ -133,13 +133,14 @@ impl<S: RecordSource> NearestSynced<S> {
     fn gyro(&mut self, r: Record) -> Option<Record> {
         let t_g = r.sample.t_ns;
         if let Some(c) = &self.cur {
-            self.intervals_ns[self.n_intervals % PERIOD_INTERVALS] = t_g - c.record.sample.t_ns;
+            self.intervals_ns[self.n_intervals % PERIOD_INTERVALS] =
+                t_g.saturating_sub(c.record.sample.t_ns);
             self.n_intervals += 1;
         }
         let mut next = Pending::new(r);
         while let Some((t, m)) = self.held.pop_front() {
-            let d_next = t_g - t;
-            let d_cur = self.cur.as_ref().map(|c| t - c.record.sample.t_ns);
+            let d_next = t_g.saturating_sub(t);
+            let d_cur = self.cur.as_ref().map(|c| t.saturating_sub(c.record.sample.t_ns));
             match d_cur {
                 Some(d) if d <= d_next => self.settle_on_cur(t, m),
                 // before the first gyroscope sample the period is not known yet: checked at
