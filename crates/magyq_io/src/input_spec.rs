@@ -4,8 +4,9 @@
 //! [input]
 //! topics = { imu = "/imu/data", mag = "/imu/mag" }   # MCAP topics per sensor
 //! stamp = "header"            # or "log_time"
-//! sync = "exact"              # or "imu"
+//! sync = "auto"               # or "exact", "imu", "nearest"
 //! reorder_window_s = 0.5
+//! mcap_crc = "check"          # or "skip"
 //! [input.csv]                 # any CSV layout (see [`CsvMapping`])
 //! time = { column = "t", unit = "s" }
 //! gyro = { columns = ["gx", "gy", "gz"], unit = "deg/s" }
@@ -25,11 +26,15 @@ pub struct InputSpec {
     pub topics: Topics,
     /// MCAP: which time stamp a message gets. Default `"header"`.
     pub stamp: StampSource,
-    /// How readings of different sensors become samples. Default `"exact"`.
+    /// How readings of different sensors become samples. Default `"auto"`.
     pub sync: SyncPolicy,
     /// MCAP: messages may arrive out of time order by up to this much and are re-ordered, s.
     /// Later than that is an error naming the topic and message. Default 0.5.
     pub reorder_window_s: f64,
+    /// MCAP: `"check"` (default) fails on a chunk, data or summary CRC that does not match
+    /// (naming the chunk); `"skip"` reads a file whose CRCs are wrong. A stored CRC of 0 means
+    /// "not computed" and passes.
+    pub mcap_crc: McapCrc,
     /// CSV column mapping. When set it is used for every CSV input instead of layout sniffing.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub csv: Option<CsvMapping>,
@@ -40,8 +45,9 @@ impl Default for InputSpec {
         Self {
             topics: Topics::default(),
             stamp: StampSource::Header,
-            sync: SyncPolicy::Exact,
+            sync: SyncPolicy::Auto,
             reorder_window_s: 0.5,
+            mcap_crc: McapCrc::Check,
             csv: None,
         }
     }
@@ -95,19 +101,40 @@ pub enum StampSource {
     LogTime,
 }
 
+/// Whether MCAP CRCs are checked (`[input] mcap_crc`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum McapCrc {
+    /// Chunk, data section and summary section CRCs must match (the default).
+    #[default]
+    Check,
+    /// No CRC is checked (a file known to carry wrong CRCs).
+    Skip,
+}
+
 /// How readings that arrive at different times become samples.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SyncPolicy {
-    /// One sample per distinct reading time; readings with the same time stamp share a sample,
-    /// the other sensors are `None` (the default).
+    /// MCAP (files, bag folders): `"imu"` when a magnetometer reading among the first samples
+    /// (up to 2000, or 50 magnetometer readings) has no gyroscope reading at its stamp, else
+    /// `"exact"`; the input's description says when it chose `"imu"`. CSV: `"exact"` (each row
+    /// as written). The default.
     #[default]
+    Auto,
+    /// One sample per distinct reading time; readings with the same time stamp share a sample,
+    /// the other sensors are `None`. On MCAP input, magnetometer stamps of their own among the
+    /// first samples are an error suggesting `"imu"` or `"nearest"`.
     Exact,
     /// One sample per gyroscope reading: a magnetometer reading is attached to the next sample
     /// that has a gyroscope reading (delayed by at most one gyroscope period; counted in
     /// [`crate::ReaderStats::mag_attached_to_imu`]). For filters whose initialisation needs the
     /// gyroscope at every sample.
     Imu,
+    /// One sample per gyroscope reading, each magnetometer reading at the gyroscope sample
+    /// nearest in time if within half a gyroscope period, else dropped (counted; see
+    /// [`crate::NearestSynced`]). For drivers that stamp the magnetometer just after the IMU.
+    Nearest,
 }
 
 #[cfg(test)]
@@ -122,7 +149,7 @@ mod tests {
         .unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(s.topics.imu.as_deref(), Some("/imu/data"));
         assert_eq!(s.stamp, StampSource::LogTime);
-        assert_eq!(s.sync, SyncPolicy::Exact);
+        assert_eq!(s.sync, SyncPolicy::Auto);
         assert_eq!(s.reorder_window_s, 0.5);
         assert!(s.validate().is_ok());
         let back: InputSpec =
