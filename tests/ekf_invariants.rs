@@ -495,12 +495,11 @@ fn euler_dcm_keeps_its_invariants() {
     keeps_its_invariants("euler_dcm.toml");
 }
 
-/// Fails: the attitude block of P loses rank over ~15 s (smallest/largest eigenvalue 1e-2 →
-/// 1e-15), then turns indefinite; first seen with gyroscope dropouts, now also on a case
-/// without them (hostile segments, gaps, jitter), with and without the heading consider
-/// direction (docs/fuzzing.md, "EKF invariants").
+/// Failed until the strapdown low-pass of `inertial_gravity` became an exact state-space step:
+/// the biquad with Δt-dependent coefficients carried a long step's jump into the next short
+/// ones as a rate, its output reached 10⁶ on a ±200 m/s² input, and the gravity update, whose
+/// Jacobian scales with it, collapsed the tilt variance to 1e-17 (docs/fuzzing.md).
 #[test]
-#[ignore = "known violation, docs/fuzzing.md: mekf_robust attitude P loses rank"]
 fn mekf_robust_keeps_its_invariants() {
     keeps_its_invariants("mekf_robust.toml");
 }

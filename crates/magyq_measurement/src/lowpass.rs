@@ -1,37 +1,42 @@
 //! Second-order Butterworth low-pass filter on 3-vectors, for varying sample intervals.
 //!
 //! Cut-off f_c = √2 / (2π τ) (Laidig & Seel 2023, VQF §III: the filter's step response then
-//! settles over about τ). Discretised by the bilinear transform with pre-warping,
-//! K = tan(π f_c Δt); the coefficients are recomputed when Δt changes. Direct form I (the
-//! state is the last two inputs and outputs, so a change of coefficients keeps a constant
-//! signal constant, which the transposed form II does not). During the first τ after a (re)start the output is the running mean of the
-//! inputs, and the filter then starts at steady state on that mean (as VQF initialises its
-//! filters), so one unrepresentative first reading does not linger for several τ.
+//! settles over about τ), i.e. ω_c = √2/τ and damping ζ = 1/√2:
+//!
+//! ```text
+//! p̈ = ω_c² (u − p) − √2 ω_c ṗ,    output p
+//! ```
+//!
+//! Each step is the exact transition of this continuous system over the step's Δt with the
+//! mean u of the step's two readings held over it: with e = (p − u, ṗ), e ← Φ(Δt) e, where for ζ = 1/√2 the decay rate and
+//! the damped frequency are both 1/τ:
+//!
+//! ```text
+//! Φ(Δt) = exp(−Δt/τ) [[c + s, τ s], [−2s/τ, c − s]],   (s, c) = (sin, cos)(Δt/τ)
+//! ```
+//!
+//! Unlike a biquad whose coefficients change with Δt (the bilinear form of the previous
+//! version), this is stable for any sequence of steps: alternating 1 ns and 10 ms steps drove
+//! the biquad's output to 10⁶ (found by the EKF invariant property test). During the first τ
+//! after a (re)start the output is the running mean of the inputs, and the filter then starts
+//! at steady state on that mean (as VQF initialises its filters), so one unrepresentative first
+//! reading does not linger for several τ.
 
 use nalgebra::Vector3;
 
-/// Biquad coefficients (b0, b1 = 2 b0, b2 = b0, a1, a2; a0 = 1).
+/// The transition Φ(Δt) of the filter's error state (p − u, ṗ).
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Coefficients {
+struct Transition {
     dt_s: f64,
-    b0: f64,
-    a1: f64,
-    a2: f64,
+    phi: [[f64; 2]; 2],
 }
 
-impl Coefficients {
+impl Transition {
     fn new(tau_s: f64, dt_s: f64) -> Self {
-        let fc_hz = std::f64::consts::SQRT_2 / (2.0 * std::f64::consts::PI * tau_s);
-        // above Nyquist the pre-warped tangent diverges: clamp just below it
-        let arg = (std::f64::consts::PI * fc_hz * dt_s).min(0.49 * std::f64::consts::PI);
-        let k = arg.tan();
-        let norm = 1.0 / (1.0 + std::f64::consts::SQRT_2 * k + k * k);
-        Self {
-            dt_s,
-            b0: k * k * norm,
-            a1: 2.0 * (k * k - 1.0) * norm,
-            a2: (1.0 - std::f64::consts::SQRT_2 * k + k * k) * norm,
-        }
+        let x = dt_s / tau_s;
+        let e = (-x).exp();
+        let (s, c) = if x.is_finite() { x.sin_cos() } else { (0.0, 0.0) };
+        Self { dt_s, phi: [[e * (c + s), e * tau_s * s], [-e * 2.0 * s / tau_s, e * (c - s)]] }
     }
 }
 
@@ -39,12 +44,12 @@ impl Coefficients {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Lowpass3 {
     tau_s: f64,
-    coeff: Option<Coefficients>,
-    /// Previous inputs x_{k−1}, x_{k−2} and outputs y_{k−1}, y_{k−2}.
-    x1: Vector3<f64>,
-    x2: Vector3<f64>,
-    y1: Vector3<f64>,
-    y2: Vector3<f64>,
+    transition: Option<Transition>,
+    /// Output p and its rate ṗ (per second).
+    p: Vector3<f64>,
+    v: Vector3<f64>,
+    /// The previous input.
+    x_prev: Vector3<f64>,
     out: Option<Vector3<f64>>,
     /// Running sum, count and time of the warm-up mean; None once the filter runs.
     warmup: Option<(Vector3<f64>, u32, f64)>,
@@ -55,11 +60,10 @@ impl Lowpass3 {
     pub fn new(tau_s: f64) -> Self {
         Self {
             tau_s,
-            coeff: None,
-            x1: Vector3::zeros(),
-            x2: Vector3::zeros(),
-            y1: Vector3::zeros(),
-            y2: Vector3::zeros(),
+            transition: None,
+            p: Vector3::zeros(),
+            v: Vector3::zeros(),
+            x_prev: Vector3::zeros(),
             out: None,
             warmup: None,
         }
@@ -86,6 +90,7 @@ impl Lowpass3 {
         if self.out.is_none() || !(dt_s > 0.0 && dt_s.is_finite()) {
             self.warmup = Some((*x, 1, 0.0));
             self.out = Some(*x);
+            self.x_prev = *x;
             return *x;
         }
         if let Some((sum, n, t)) = self.warmup.as_mut() {
@@ -95,27 +100,30 @@ impl Lowpass3 {
             let mean = *sum / f64::from(*n);
             if *t >= self.tau_s {
                 // the filter starts at steady state on the mean
-                (self.x1, self.x2, self.y1, self.y2) = (mean, mean, mean, mean);
-                self.coeff = Some(Coefficients::new(self.tau_s, dt_s));
+                (self.p, self.v, self.x_prev) = (mean, Vector3::zeros(), mean);
                 self.warmup = None;
             }
             self.out = Some(mean);
             return mean;
         }
-        let c = match self.coeff {
-            Some(c) if c.dt_s == dt_s => c,
+        let t = match self.transition {
+            Some(t) if t.dt_s == dt_s => t,
             _ => {
-                let c = Coefficients::new(self.tau_s, dt_s);
-                self.coeff = Some(c);
-                c
+                let t = Transition::new(self.tau_s, dt_s);
+                self.transition = Some(t);
+                t
             }
         };
-        // y = b0 x + b1 x₁ + b2 x₂ − a1 y₁ − a2 y₂ with b1 = 2 b0, b2 = b0
-        let y = (x + self.x1 * 2.0 + self.x2) * c.b0 - self.y1 * c.a1 - self.y2 * c.a2;
-        (self.x2, self.x1) = (self.x1, *x);
-        (self.y2, self.y1) = (self.y1, y);
-        self.out = Some(y);
-        y
+        let [[a, b], [c, d]] = t.phi;
+        // the input over the step: the mean of its two readings (trapezoidal hold)
+        let u = (x + self.x_prev) * 0.5;
+        self.x_prev = *x;
+        let e = self.p - u;
+        let v = self.v;
+        self.p = u + e * a + v * b;
+        self.v = e * c + v * d;
+        self.out = Some(self.p);
+        self.p
     }
 }
 
@@ -180,6 +188,37 @@ mod tests {
             }
         }
         assert!(peak < 0.01, "2 Hz residual {peak}");
+    }
+
+    /// Steps of 1 ns, 3 ms, 10 ms and 0.8 s in random order (jitter and gaps) with random inputs
+    /// up to ±200 keep the output within the inputs' range (the impulse response's L1 norm is
+    /// ≈ 1.04). The biquad with Δt-dependent coefficients carried the jump of a long step into
+    /// the next short ones as a rate and left the range by orders of magnitude (10⁶ in the EKF
+    /// invariant property test).
+    #[test]
+    fn random_steps_and_inputs_stay_bounded() {
+        let mut f = Lowpass3::new(3.0);
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut worst: f64 = 0.0;
+        for _ in 0..200_000 {
+            let r = next();
+            let dt = match r {
+                r if r < 0.3 => 1e-9,
+                r if r < 0.6 => 3e-3,
+                r if r < 0.98 => 0.01,
+                _ => 0.8,
+            };
+            let x = Vector3::new(400.0 * next() - 200.0, 400.0 * next() - 200.0, 9.81);
+            let y = f.push(&x, dt);
+            worst = worst.max(y[0].abs()).max(y[1].abs());
+        }
+        assert!(worst < 1.1 * 200.0, "{worst}");
     }
 
     #[test]
