@@ -1,6 +1,7 @@
 //! Key path → line: where a key of a config error stands in the TOML text; and `kind` first
 //! in every table, so that errors inside typetag parts keep their key path.
 
+pub(crate) use magyq_spec::line_col;
 use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
@@ -88,18 +89,6 @@ pub(crate) fn locate(text: &str, path: &str) -> Option<usize> {
         }
     }
     found
-}
-
-/// 1-based line and column of byte `byte` of `text`.
-pub(crate) fn line_col(text: &str, byte: usize) -> (usize, usize) {
-    let mut byte = byte.min(text.len());
-    while !text.is_char_boundary(byte) {
-        byte -= 1;
-    }
-    let before = text.get(..byte).unwrap_or(text);
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, column)
 }
 
 #[cfg(test)]

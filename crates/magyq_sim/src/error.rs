@@ -1,6 +1,7 @@
 //! Errors of the simulator: reading, parsing and validating scenario and profile files.
 
 use magyq_spec::SpecError;
+use magyq_spec::line_col;
 
 /// A scenario or sensor profile could not be read, parsed or validated.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -55,15 +56,4 @@ pub(crate) fn parse_toml<T: serde::de::DeserializeOwned>(
 pub(crate) fn read_text(path: &std::path::Path) -> Result<String, SimError> {
     std::fs::read_to_string(path)
         .map_err(|e| SimError::Read { file: path.display().to_string(), reason: e.to_string() })
-}
-
-fn line_col(text: &str, byte: usize) -> (usize, usize) {
-    let mut byte = byte.min(text.len());
-    while !text.is_char_boundary(byte) {
-        byte -= 1;
-    }
-    let before = text.get(..byte).unwrap_or(text);
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, column)
 }

@@ -148,6 +148,18 @@ pub fn gate(path: &KeyPath, key: &str, value: Option<f64>) -> Result<Option<f64>
     value.map(|v| positive(path, key, v)).transpose()
 }
 
+/// 1-based line and column (in characters) of byte `byte` of `text`, for config errors.
+pub fn line_col(text: &str, byte: usize) -> (usize, usize) {
+    let mut byte = byte.min(text.len());
+    while !text.is_char_boundary(byte) {
+        byte -= 1;
+    }
+    let before = text.get(..byte).unwrap_or(text);
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
