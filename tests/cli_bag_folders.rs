@@ -17,12 +17,7 @@ fn write_bag_file(path: &Path, range: std::ops::Range<u32>) {
     let mag = w.channel("/imu/mag", "sensor_msgs/msg/MagneticField");
     for k in range {
         let t = 1_000_000_000 + u64::from(k) * 10_000_000;
-        let mx = 2e-5 + if k % 2 == 0 { 1e-10 } else { -1e-10 };
-        let m = format!("\"magnetic_field\":{{\"x\":{mx},\"y\":1e-6,\"z\":4e-5}}");
-        let i = "\"angular_velocity\":{\"x\":0.001,\"y\":0,\"z\":0},\
-                 \"linear_acceleration\":{\"x\":0.3,\"y\":0,\"z\":9.8}";
-        w.message(imu, k, t, i);
-        w.message(mag, k, t, &m);
+        w.rest_sample(imu, mag, k, t);
     }
     w.finish();
 }

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use assert_cmd::Command;
 use common::cli::{code, stderr};
-use common::json_mcap::JsonMcap;
+use common::json_mcap::{JsonMcap, REST_IMU, rest_mag};
 
 /// 3 s at rest, 100 Hz, on two IMU topics (`/left/imu`, `/right/imu`) and one magnetometer:
 /// the default mapping cannot choose the IMU.
@@ -20,10 +20,7 @@ fn two_imus(path: &Path) {
     let mag = w.channel("/mag", "sensor_msgs/msg/MagneticField");
     for k in 0..300u32 {
         let t = 1_000_000_000 + u64::from(k) * 10_000_000;
-        let mx = 2e-5 + if k % 2 == 0 { 1e-10 } else { -1e-10 };
-        let m = format!("\"magnetic_field\":{{\"x\":{mx},\"y\":1e-6,\"z\":4e-5}}");
-        let i = "\"angular_velocity\":{\"x\":0.001,\"y\":0,\"z\":0},\
-                 \"linear_acceleration\":{\"x\":0.3,\"y\":0,\"z\":9.8}";
+        let (i, m) = (REST_IMU, rest_mag(k));
         w.message(left, k, t, i);
         w.message(right, k, t, i);
         w.message(mag, k, t, &m);

@@ -41,12 +41,7 @@ fn a_bag_with_epoch_stamps_round_trips_them_to_the_ns() {
     // 100 Hz with a few ns of jitter, so every digit counts
     let times: Vec<u64> = (0..300u64).map(|k| T0_NS + k * 10_000_000 + (k * 7919) % 13).collect();
     for (k, &t) in (0u32..).zip(&times) {
-        let mx = 2e-5 + if k % 2 == 0 { 1e-10 } else { -1e-10 };
-        let m = format!("\"magnetic_field\":{{\"x\":{mx},\"y\":1e-6,\"z\":4e-5}}");
-        let i = "\"angular_velocity\":{\"x\":0.001,\"y\":0,\"z\":0},\
-                 \"linear_acceleration\":{\"x\":0.3,\"y\":0,\"z\":9.8}";
-        w.message(imu, k, t, i);
-        w.message(mag, k, t, &m);
+        w.rest_sample(imu, mag, k, t);
     }
     w.finish();
     let out = dir.path().join("est.csv");

@@ -7,6 +7,17 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
 
+/// The IMU message of a sensor at rest (a small gyro rate, gravity tilted by 2°).
+pub const REST_IMU: &str = "\"angular_velocity\":{\"x\":0.001,\"y\":0,\"z\":0},\
+                            \"linear_acceleration\":{\"x\":0.3,\"y\":0,\"z\":9.8}";
+
+/// The magnetometer message of sample `k` at rest (tesla; alternating ±1e-10 so that no two
+/// readings repeat).
+pub fn rest_mag(k: u32) -> String {
+    let mx = 2e-5 + if k % 2 == 0 { 1e-10 } else { -1e-10 };
+    format!("\"magnetic_field\":{{\"x\":{mx},\"y\":1e-6,\"z\":4e-5}}")
+}
+
 /// An MCAP being written with JSON message encoding.
 pub struct JsonMcap {
     writer: mcap::Writer<BufWriter<File>>,
@@ -41,6 +52,12 @@ impl JsonMcap {
             publish_time: t_ns,
         };
         self.writer.write_to_known_channel(&h, body.as_bytes()).expect("message");
+    }
+
+    /// Sample `k` of a rest recording at `t_ns`: [`REST_IMU`] on `imu`, [`rest_mag`] on `mag`.
+    pub fn rest_sample(&mut self, imu: u16, mag: u16, k: u32, t_ns: u64) {
+        self.message(imu, k, t_ns, REST_IMU);
+        self.message(mag, k, t_ns, &rest_mag(k));
     }
 
     pub fn finish(mut self) {
