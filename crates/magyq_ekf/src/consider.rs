@@ -63,7 +63,7 @@ impl Ekf {
             *d -= along * v;
         }
         // w = (P − Pw) û, s = ûᵀ w (P and Pw symmetric, column-major, leading dimension n4)
-        let w = &mut self.proj_tmp[..n];
+        let w = &mut self.dir_w[..n];
         for (i, wi) in w.iter_mut().enumerate() {
             *wi = (0..n).map(|k| (self.p[k * n4 + i] - self.pw[k * n4 + i]) * u[k]).sum();
         }

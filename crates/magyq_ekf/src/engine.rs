@@ -71,7 +71,7 @@ pub struct Ekf {
     pub(crate) dx_ck: Vec<f64>,
     /// A consider direction of the current update, and (P − Pw) û: n each, see `consider.rs`.
     pub(crate) u_dir: Vec<f64>,
-    pub(crate) proj_tmp: Vec<f64>,
+    pub(crate) dir_w: Vec<f64>,
     /// Row blocks of a stacked update: (model index, first row, rows, columns of H written).
     pub(crate) blocks: Vec<(usize, usize, usize, u64)>,
 }
@@ -136,7 +136,7 @@ impl Ekf {
             dx: vec![0.0; n4],
             dx_ck: vec![0.0; n4],
             u_dir: vec![0.0; n],
-            proj_tmp: vec![0.0; n],
+            dir_w: vec![0.0; n],
             blocks: Vec::with_capacity(l),
         }
     }

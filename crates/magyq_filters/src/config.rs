@@ -132,9 +132,7 @@ impl FilterConfig {
 
     /// Reads and parses a config file.
     pub fn from_file(path: &Path) -> Result<Self, ConfigError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| ConfigError::Read { file: file.clone(), reason: e.to_string() })?;
+        let (file, text) = read_config_text(path)?;
         Self::from_toml_str(&text, &file)
     }
 
@@ -155,13 +153,19 @@ impl FilterConfig {
 
     /// Parses and builds, naming `file` and the key's line in errors.
     pub fn load_and_build(path: &Path) -> Result<(Self, Box<dyn Filter>), ConfigError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| ConfigError::Read { file: file.clone(), reason: e.to_string() })?;
+        let (file, text) = read_config_text(path)?;
         let cfg = Self::from_toml_str(&text, &file)?;
         let filter = cfg.build().map_err(|source| ConfigError::spec(&file, &text, source))?;
         Ok((cfg, filter))
     }
+}
+
+/// The file name as errors show it, and the file's text.
+fn read_config_text(path: &Path) -> Result<(String, String), ConfigError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| ConfigError::Read { file: file.clone(), reason: e.to_string() })?;
+    Ok((file, text))
 }
 
 /// `message` without toml's trailing " in `table`" contexts (the key path names them).
