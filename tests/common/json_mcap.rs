@@ -14,7 +14,7 @@ pub const REST_IMU: &str = "\"angular_velocity\":{\"x\":0.001,\"y\":0,\"z\":0},\
 /// The magnetometer message of sample `k` at rest (tesla; alternating ±1e-10 so that no two
 /// readings repeat).
 pub fn rest_mag(k: u32) -> String {
-    let mx = 2e-5 + if k % 2 == 0 { 1e-10 } else { -1e-10 };
+    let mx = 2e-5 + if k.is_multiple_of(2) { 1e-10 } else { -1e-10 };
     format!("\"magnetic_field\":{{\"x\":{mx},\"y\":1e-6,\"z\":4e-5}}")
 }
 
