@@ -485,12 +485,11 @@ fn mekf_keeps_its_invariants() {
     keeps_its_invariants("mekf.toml");
 }
 
-/// Fails: saturated rates near gimbal lock with every update rejected grow the Euler-angle
-/// variances without bound (10¹² rad² after ~7 s), P's condition number passes 1/ε and its
-/// Cholesky factorisation fails. Resetting the attitude block past π²/3 fixed this test but
-/// broke BROAD trial 29, which passes pitch 89° (docs/fuzzing.md, "EKF invariants").
+/// Failed until the Euler-angle process model got a variance ceiling (`max_angle_variance_rad2`,
+/// engine `set_variance_ceiling`): saturated rates near gimbal lock with every update rejected
+/// grew the angle variances to 10¹² rad², P's condition number passed 1/ε and its Cholesky
+/// factorisation failed (docs/fuzzing.md, "EKF invariants").
 #[test]
-#[ignore = "known violation, docs/fuzzing.md: Euler-angle P grows unbounded under saturation"]
 fn euler_dcm_keeps_its_invariants() {
     keeps_its_invariants("euler_dcm.toml");
 }
@@ -545,4 +544,10 @@ fn soak_magyq() {
 #[ignore = "10^7 steps: run by tools/soak.sh in release"]
 fn soak_mekf_robust() {
     soak("mekf_robust.toml");
+}
+
+#[test]
+#[ignore = "10^7 steps: run by tools/soak.sh in release"]
+fn soak_euler_dcm() {
+    soak("euler_dcm.toml");
 }

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The 10^7-step soak of tests/ekf_invariants.rs: a streamed random input (rates up to sensor
 # saturation, gaps within and beyond [time_gaps] max_s, dropouts) through the default MAGYQ
-# config and mekf_robust, checking P symmetric positive definite, quaternions unit and the
+# config, mekf_robust and euler_dcm, checking P symmetric positive definite, quaternions unit and the
 # state finite after every step. Release build; runs at low priority, one test at a time.
 #
 #   tools/soak.sh [test-name-filter]      default: every soak_* test

@@ -1,6 +1,7 @@
 //! `Ekf`: the allocation-free predict/update engine.
 
 use crate::block_kernel::BlockOut;
+use crate::ceiling::Ceiling;
 use crate::dense::all_finite;
 use crate::error::{EkfError, Fail, ModelError};
 use crate::layout::StateLayout;
@@ -74,6 +75,9 @@ pub struct Ekf {
     pub(crate) dir_w: Vec<f64>,
     /// Row blocks of a stacked update: (model index, first row, rows, columns of H written).
     pub(crate) blocks: Vec<(usize, usize, usize, u64)>,
+    /// A variance ceiling applied in every propagation (`ceiling.rs`), and how often it acted.
+    pub(crate) ceiling: Option<Ceiling>,
+    pub(crate) capped: u64,
 }
 
 impl Ekf {
@@ -138,6 +142,8 @@ impl Ekf {
             u_dir: vec![0.0; n],
             dir_w: vec![0.0; n],
             blocks: Vec::with_capacity(l),
+            ceiling: None,
+            capped: 0,
         }
     }
 
@@ -263,11 +269,13 @@ impl Ekf {
         let mut fw = MatWriter::new(&mut self.f, n, n, n4);
         let mut qw = MatWriter::new(&mut self.q, n, n, n4);
         let res = model(&mut self.x, &mut fw, &mut qw);
-        let (marked, q_rows) = (fw.footprint().off_diagonal_rows, qw.footprint().off_diagonal_rows);
+        let (mut marked, mut q_rows) =
+            (fw.footprint().off_diagonal_rows, qw.footprint().off_diagonal_rows);
         if let Err(e) = res {
             self.x.copy_from_slice(&self.x_alt);
             return Err(Fail::Model(e));
         }
+        self.shape_for_ceiling(&mut marked, &mut q_rows);
         // A NaN/Inf in F or Q always makes F P Fᵀ + Q non-finite, so F and Q are only
         // inspected (to name the culprit) when the result is non-finite.
         let p_ok = self.propagate_covariance(marked, q_rows);

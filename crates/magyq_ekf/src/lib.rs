@@ -28,6 +28,7 @@
 //! products. P, F and Q are stored with the leading dimension padded to a multiple of four.
 
 mod block_kernel;
+mod ceiling;
 mod consider;
 mod dense;
 mod engine;

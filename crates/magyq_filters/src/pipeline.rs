@@ -312,6 +312,13 @@ impl EkfFilter {
         let diag = vec![f64::NAN; diag_names.len()];
         let accel_bias_offset = layout.block("accel_bias").map(|b| b.x_offset);
         let p_scratch = vec![0.0; layout.dx_dim()];
+        let mut ekf = Ekf::with_capacity(layout, MAX_MEAS_DIM, stacked_rows);
+        if let Some(c) = process.variance_ceiling()
+            && !ekf.set_variance_ceiling(c.dx_offset, c.max_variance)
+        {
+            let reason = format!("variance ceiling {c:?} does not fit the state");
+            return Err(SpecError::new(path.key("process"), reason));
+        }
         Ok(Self {
             name: ctx.name.clone(),
             frame: ctx.frame,
@@ -323,7 +330,7 @@ impl EkfFilter {
             counts,
             reports,
             stack_updates: spec.stack_updates,
-            ekf: Ekf::with_capacity(layout, MAX_MEAS_DIM, stacked_rows),
+            ekf,
             clock: SampleClock::default(),
             bad: SanitizeCounts::default(),
             initialised_at: None,
@@ -488,6 +495,9 @@ impl Filter for EkfFilter {
     fn summary(&self) -> RunSummary {
         let mut counters: Vec<(String, u64)> = self.bad.counters().into();
         counters.extend(self.init.counters());
+        if self.process.variance_ceiling().is_some() {
+            counters.push(("process.variance_capped".into(), self.ekf.variance_capped()));
+        }
         for (field, g) in [("mag", &self.mag_gap), ("acc", &self.acc_gap)] {
             counters.push((format!("multirate.{field}.bridged"), g.bridged));
             counters.push((format!("multirate.{field}.too_long"), g.too_long));

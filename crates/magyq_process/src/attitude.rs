@@ -19,6 +19,16 @@ pub struct InitialConditions<'a> {
     pub dt_s: f64,
 }
 
+/// A bound on the variance of a 3-dimensional block of δx after every propagation
+/// ([`magyq_ekf::Ekf::cap_block_variance`]): directions past `max_variance` are shrunk to it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VarianceCeiling {
+    /// First component of the block in δx.
+    pub dx_offset: usize,
+    /// Largest variance kept, in the block's units squared.
+    pub max_variance: f64,
+}
+
 /// A process model that owns an attitude: it declares the state blocks, initialises them, and
 /// reads the attitude back. Object safe and `Send`.
 pub trait AttitudeProcess: ProcessModel<Epoch> {
@@ -31,6 +41,10 @@ pub trait AttitudeProcess: ProcessModel<Epoch> {
     fn q_nav_from_body(&self, x: &[f64]) -> Quat;
     /// Records what the last `predict` used (q̂_ω, b̂_a before propagation) into the epoch.
     fn record(&self, epoch: &mut Epoch);
+    /// A ceiling the pipeline applies to P after every propagation. None by default.
+    fn variance_ceiling(&self) -> Option<VarianceCeiling> {
+        None
+    }
 }
 
 /// TOML form of a process model (`kind = "..."`).

@@ -32,11 +32,17 @@ use nalgebra::{DMatrix, Matrix3, SMatrix, SVector, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::InitialGyroBias;
-use crate::attitude::{AttitudeProcess, InitialConditions, ProcessModelSpec};
+use crate::attitude::{AttitudeProcess, InitialConditions, ProcessModelSpec, VarianceCeiling};
 use crate::euler_rates::{canonical_euler, euler_rate_jacobian, euler_rate_matrix};
 use crate::rate_hold::{GyroSample, RateHold, checked_dt};
 use crate::rate_noise::{self, RateNoise, RateNoiseFields, blocks};
 use crate::transition::Transition;
+
+/// Default variance ceiling of the Euler angles, rad² (σ = 100 rad): far past any angle, so
+/// that the updates still treat an angle lost at gimbal lock as unknown. π²/3 (an angle
+/// uniform over a turn) slowed the repair after the lock on BROAD trials 28 and 29
+/// (4.49° → 7.54°, 2.73° → 3.22° total RMSE); 10⁴ is never reached on the 20 BROAD trials.
+pub const DEFAULT_MAX_ANGLE_VARIANCE: f64 = 1e4;
 
 /// Spec of `kind = "euler_kinematics"`. Noise values are continuous densities (σ²·Ts).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -64,6 +70,12 @@ pub struct EulerKinematicsSpec {
     /// √(N² + (k‖ω̂‖)²), for scale-factor and misalignment errors that grow with the rate.
     /// Default 0.
     pub gyro_scale_noise_sqrt_s: f64,
+    /// Variance ceiling of the Euler-angle block, rad²: after every propagation, directions of
+    /// the block whose variance passes it are shrunk to it (the others and their correlations
+    /// are kept). Near gimbal lock with rejected updates the variances otherwise grow by up to
+    /// 1/`min_cos_pitch`² per step until P is numerically singular. Default
+    /// [`DEFAULT_MAX_ANGLE_VARIANCE`] (10⁴ rad²).
+    pub max_angle_variance_rad2: f64,
 }
 
 impl Default for EulerKinematicsSpec {
@@ -77,6 +89,7 @@ impl Default for EulerKinematicsSpec {
             initial_gyro_bias: InitialGyroBias::StaticWindow,
             min_cos_pitch: 1e-3,
             gyro_scale_noise_sqrt_s: 0.0,
+            max_angle_variance_rad2: DEFAULT_MAX_ANGLE_VARIANCE,
         }
     }
 }
@@ -103,6 +116,7 @@ impl EulerKinematicsSpec {
                 format!("must be ≤ 1 (a cosine), got {}", self.min_cos_pitch),
             ));
         }
+        positive(path, "max_angle_variance_rad2", self.max_angle_variance_rad2)?;
         let layout = StateLayout::new()
             .with_block(blocks::ATTITUDE, BlockKind::Vector, 3)
             .and_then(|l| l.with_block(blocks::GYRO_BIAS, BlockKind::Vector, 3))
@@ -110,6 +124,7 @@ impl EulerKinematicsSpec {
         Ok(EulerKinematicsModel {
             noise,
             min_cos: self.min_cos_pitch,
+            max_angle_variance: self.max_angle_variance_rad2,
             layout,
             hold: RateHold::new(noise.gyro_sample),
             increment: None,
@@ -129,6 +144,7 @@ impl ProcessModelSpec for EulerKinematicsSpec {
 pub struct EulerKinematicsModel {
     noise: RateNoise,
     min_cos: f64,
+    max_angle_variance: f64,
     layout: StateLayout,
     hold: RateHold,
     increment: Option<Quat>,
@@ -234,5 +250,9 @@ impl AttitudeProcess for EulerKinematicsModel {
         epoch.increment = self.increment;
         epoch.accel_bias_before = None;
         epoch.accel_bias_decay = None;
+    }
+
+    fn variance_ceiling(&self) -> Option<VarianceCeiling> {
+        Some(VarianceCeiling { dx_offset: 0, max_variance: self.max_angle_variance })
     }
 }

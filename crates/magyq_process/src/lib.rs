@@ -14,7 +14,7 @@ pub mod rotation_error_kinematics;
 pub mod so3;
 pub mod transition;
 
-pub use attitude::{AttitudeProcess, InitialConditions, ProcessModelSpec};
+pub use attitude::{AttitudeProcess, InitialConditions, ProcessModelSpec, VarianceCeiling};
 pub use euler_kinematics::{EulerKinematicsModel, EulerKinematicsSpec};
 pub use gyro_quaternion::{GyroQuaternionModel, GyroQuaternionSpec, InitialGyroBias};
 pub use quaternion_kinematics::{QuaternionKinematicsModel, QuaternionKinematicsSpec};
