@@ -78,6 +78,8 @@ pub struct Ekf {
     /// A variance ceiling applied in every propagation (`ceiling.rs`), and how often it acted.
     pub(crate) ceiling: Option<Ceiling>,
     pub(crate) capped: u64,
+    /// A deferred propagation is pending: P lags x (`deferred.rs`).
+    pub(crate) pending: bool,
 }
 
 impl Ekf {
@@ -144,6 +146,7 @@ impl Ekf {
             blocks: Vec::with_capacity(l),
             ceiling: None,
             capped: 0,
+            pending: false,
         }
     }
 
@@ -212,6 +215,7 @@ impl Ekf {
         model: &mut M,
         ctx: &C,
     ) -> Result<(), EkfError> {
+        self.flush(model)?;
         self.predict_core(|x, f, q| model.predict(ctx, x, f, q)).map_err(|e| e.named(model.name()))
     }
 
@@ -222,11 +226,28 @@ impl Ekf {
         ctx: &C,
     ) -> Result<UpdateReport, EkfError> {
         let (m, gate, consider) = (model.dim(), model.chi2_gate(), model.consider_mask());
-        self.update_core(m, gate, consider, |x, y, h, r, u| {
-            let applies = model.measure(ctx, x, y, h, r)?;
-            Ok((applies, applies && model.consider_direction(x, u)))
-        })
+        self.refuse_pending().map_err(|e| e.named(model.name()))?;
+        self.update_core(
+            m,
+            gate,
+            consider,
+            |x, y, h, r, u| {
+                let applies = model.measure(ctx, x, y, h, r)?;
+                Ok((applies, applies && model.consider_direction(x, u)))
+            },
+            |_| Ok(()),
+        )
         .map_err(|e| e.named(model.name()))
+    }
+
+    /// An update on a pending (deferred, not flushed) covariance would use a P that lags x.
+    pub(crate) fn refuse_pending(&self) -> Result<(), Fail> {
+        if self.pending {
+            return Err(Fail::Model(ModelError::new(
+                "the covariance propagation is deferred: flush it or use update_deferred",
+            )));
+        }
+        Ok(())
     }
 
     /// [`Ekf::predict`] with a closure `(x, F, Q)`; `name` is used in errors.
@@ -234,6 +255,7 @@ impl Ekf {
     where
         F: FnOnce(&mut [f64], &mut MatWriter<'_>, &mut MatWriter<'_>) -> Result<(), ModelError>,
     {
+        self.refuse_pending().map_err(|e| e.named(name))?;
         self.predict_core(f).map_err(|e| e.named(name))
     }
 
@@ -253,7 +275,8 @@ impl Ekf {
             &mut MatWriter<'_>,
         ) -> Result<bool, ModelError>,
     {
-        self.update_core(m, chi2_gate, 0, |x, y, h, r, _| Ok((f(x, y, h, r)?, false)))
+        self.refuse_pending().map_err(|e| e.named(name))?;
+        self.update_core(m, chi2_gate, 0, |x, y, h, r, _| Ok((f(x, y, h, r)?, false)), |_| Ok(()))
             .map_err(|e| e.named(name))
     }
 
@@ -294,14 +317,18 @@ impl Ekf {
         Ok(())
     }
 
-    fn update_core<F>(
+    /// One update; `before_p` runs once the measurement applies, before P is read (a pending
+    /// deferred propagation is flushed there).
+    pub(crate) fn update_core<F, B>(
         &mut self,
         m: usize,
         gate: Option<f64>,
         consider: u64,
         model: F,
+        before_p: B,
     ) -> Result<UpdateReport, Fail>
     where
+        B: FnOnce(&mut Self) -> Result<(), Fail>,
         F: FnOnce(
             &[f64],
             &mut [f64],
@@ -339,6 +366,7 @@ impl Ekf {
         {
             return Err(Fail::NonFiniteInput(what));
         }
+        before_p(self)?;
         self.load_working();
         self.dx.fill(0.0);
         let nis = match self.apply_block(0, m, m, gate, cols) {

@@ -30,6 +30,7 @@
 mod block_kernel;
 mod ceiling;
 mod consider;
+mod deferred;
 mod dense;
 mod engine;
 mod error;

@@ -15,6 +15,24 @@ pub trait ProcessModel<C: ?Sized>: Send {
         f: &mut MatWriter<'_>,
         q: &mut MatWriter<'_>,
     ) -> Result<(), ModelError>;
+    /// Whether the model can defer its covariance propagation ([`Self::accumulate`]). False
+    /// by default.
+    fn accumulates(&self) -> bool {
+        false
+    }
+    /// Deferred covariance propagation (`Ekf::predict_deferred`): propagates `x` as
+    /// [`Self::predict`] does and folds this step's transition and noise into the model's own
+    /// accumulator instead of writing F and Q. Only called when [`Self::accumulates`].
+    fn accumulate(&mut self, ctx: &C, x: &mut [f64]) -> Result<(), ModelError> {
+        let _ = (ctx, x);
+        Err(ModelError::new("this process model cannot defer its covariance propagation"))
+    }
+    /// Writes the transition Φ and the noise Q accumulated since the last call into `f` and
+    /// `q` (zeroed by the engine, dx × dx) and empties the accumulator. Called by the engine
+    /// before P is next used.
+    fn take_accumulated(&mut self, f: &mut MatWriter<'_>, q: &mut MatWriter<'_>) {
+        let _ = (f, q);
+    }
 }
 
 /// One measurement update: innovation y = z − h(x̂), its Jacobian H w.r.t. the error state, and R.

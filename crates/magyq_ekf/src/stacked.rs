@@ -52,6 +52,7 @@ impl Ekf {
         B: DerefMut<Target = M>,
     {
         let (n, l) = (self.n, self.max_rows);
+        self.refuse_pending().map_err(|e| e.named("update_stacked"))?;
         if reports.len() != models.len() {
             return Err(Fail::Dimension { expected: models.len(), got: reports.len() }
                 .named("update_stacked reports"));

@@ -81,6 +81,12 @@ pub struct EkfSpec {
     /// equal to sequential up to relinearisation. Default false (sequential, in list order).
     #[serde(default)]
     pub stack_updates: bool,
+    /// Propagate the covariance only when an update applies, with the transition and noise
+    /// the process model accumulated since (`Ekf::predict_deferred`); the mean still at every
+    /// sample. Needs a process model that accumulates (`rotation_error_kinematics`). The
+    /// `P.*` diagnostics then show P as of the last update. Default false (every sample).
+    #[serde(default)]
+    pub defer_covariance: bool,
 }
 
 /// Diagnostics per detector: in a quasi-static period; its reference is the Earth's field;
@@ -245,6 +251,8 @@ pub struct EkfFilter {
     diag_x: usize,
     diag_p: usize,
     p_scratch: Vec<f64>,
+    /// `EkfSpec::defer_covariance`.
+    defer_covariance: bool,
 }
 
 impl std::fmt::Debug for EkfFilter {
@@ -312,6 +320,11 @@ impl EkfFilter {
         let diag = vec![f64::NAN; diag_names.len()];
         let accel_bias_offset = layout.block("accel_bias").map(|b| b.x_offset);
         let p_scratch = vec![0.0; layout.dx_dim()];
+        if spec.defer_covariance && !process.accumulates() {
+            let reason = "the process model cannot defer its covariance propagation (only \
+                          rotation_error_kinematics accumulates its transition)";
+            return Err(SpecError::new(path.key("defer_covariance"), reason));
+        }
         let mut ekf = Ekf::with_capacity(layout, MAX_MEAS_DIM, stacked_rows);
         if let Some(c) = process.variance_ceiling()
             && !ekf.set_variance_ceiling(c.dx_offset, c.max_variance)
@@ -330,6 +343,7 @@ impl EkfFilter {
             counts,
             reports,
             stack_updates: spec.stack_updates,
+            defer_covariance: spec.defer_covariance,
             ekf,
             clock: SampleClock::default(),
             bad: SanitizeCounts::default(),
@@ -366,6 +380,7 @@ impl EkfFilter {
             d.on_initialised(&q0, &w, self.frame);
         }
         self.ekf.set_p_zero();
+        self.ekf.discard_pending();
         for i in 0..n {
             for j in 0..=i {
                 let v = 0.5 * (p0[(i, j)] + p0[(j, i)]);
@@ -384,8 +399,12 @@ impl EkfFilter {
     fn run_epoch(&mut self) -> Result<(), FilterError> {
         let epoch = &mut self.epoch;
         let index = epoch.index;
-        self.ekf
-            .predict(self.process.as_mut(), &*epoch)
+        let predicted = if self.defer_covariance {
+            self.ekf.predict_deferred(self.process.as_mut(), &*epoch)
+        } else {
+            self.ekf.predict(self.process.as_mut(), &*epoch)
+        };
+        predicted
             .map_err(|e| FilterError::Numerical { index, reason: format!("propagation: {e}") })?;
         self.process.record(epoch);
         let step = StepRecord::of(epoch);
@@ -408,9 +427,14 @@ impl EkfFilter {
         self.mag_gap.offer(&mut epoch.mag_since, mag.is_some(), &epoch.mag, max_gap_s);
         self.acc_gap.offer(&mut epoch.acc_since, acc.is_some(), &epoch.acc, max_gap_s);
         if self.stack_updates {
+            self.ekf.flush(self.process.as_mut()).map_err(|e| FilterError::Numerical {
+                index,
+                reason: format!("propagation: {e}"),
+            })?;
             stacked_updates(&mut self.ekf, &mut self.models, epoch, &mut self.reports)?;
         } else {
-            sequential_updates(&mut self.ekf, &mut self.models, epoch, &mut self.reports)?;
+            let process = self.process.as_mut();
+            sequential_updates(&mut self.ekf, process, &mut self.models, epoch, &mut self.reports)?;
         }
         let b_a = accel_bias(self.ekf.x(), self.accel_bias_offset);
         self.mag_gap.restart(&mut epoch.mag_since, mag, t_ns, &self.mag_state, b_a);
@@ -524,15 +548,18 @@ fn accel_bias(x: &[f64], offset: Option<usize>) -> Vector3<f64> {
 }
 
 /// The updates one after the other, each at the state left by the previous one.
+/// The updates one after the other; a deferred covariance is flushed by `process` before the
+/// first that applies.
 fn sequential_updates(
     ekf: &mut Ekf,
+    process: &mut dyn AttitudeProcess,
     models: &mut [BoxedMeasurement],
     epoch: &Epoch,
     reports: &mut [UpdateReport],
 ) -> Result<(), FilterError> {
     for (model, report) in models.iter_mut().zip(reports.iter_mut()) {
         let dim = model.dim();
-        *report = match ekf.update(model.as_mut(), epoch) {
+        *report = match ekf.update_deferred(process, model.as_mut(), epoch) {
             Ok(r) => r,
             Err(e) => match refusal(e) {
                 Ok(outcome) => UpdateReport { outcome, nis: f64::NAN, dim },

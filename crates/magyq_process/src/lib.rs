@@ -3,6 +3,7 @@
 //! attitude process trait the filter pipeline runs.
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
+pub mod accumulated;
 pub mod attitude;
 pub mod euler_kinematics;
 pub mod euler_rates;

@@ -19,6 +19,7 @@ use nalgebra::{DMatrix, Matrix3, SMatrix, SVector, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::InitialGyroBias;
+use crate::accumulated::AccumulatedTransition;
 use crate::attitude::{AttitudeProcess, InitialConditions, ProcessModelSpec};
 use crate::rate_hold::{GyroSample, RateHold, checked_dt};
 use crate::rate_noise::{self, RateNoise, RateNoiseFields, blocks};
@@ -88,6 +89,7 @@ impl RotationErrorKinematicsSpec {
             layout,
             hold: RateHold::new(noise.gyro_sample),
             increment: None,
+            accumulated: AccumulatedTransition::default(),
         })
     }
 }
@@ -106,6 +108,7 @@ pub struct RotationErrorKinematicsModel {
     layout: StateLayout,
     hold: RateHold,
     increment: Option<Quat>,
+    accumulated: AccumulatedTransition,
 }
 
 impl RotationErrorKinematicsModel {
@@ -161,6 +164,31 @@ impl ProcessModel<Epoch> for RotationErrorKinematicsModel {
         self.increment = Some(step.increment);
         Ok(())
     }
+
+    fn accumulates(&self) -> bool {
+        true
+    }
+
+    /// The mean of [`RotationErrorKinematicsModel::transition`], F and Q folded into the
+    /// accumulator (`accumulated.rs`).
+    fn accumulate(&mut self, ctx: &Epoch, x: &mut [f64]) -> Result<(), ModelError> {
+        let dt_s = checked_dt(ctx)?;
+        let gyro_b = self.hold.rate(ctx)?;
+        let q = Quat::new(x[0], x[1], x[2], x[3]);
+        let u = gyro_b - Vector3::new(x[4], x[5], x[6]);
+        let phi = u * dt_s;
+        let q_w = quat_from_rotation_vector(&phi);
+        x[..4].copy_from_slice(quat_mul(&q, &q_w).as_slice());
+        let g: Matrix3<f64> = right_jacobian(&phi) * (-dt_s);
+        let q_aa = self.noise.attitude_q(&g, dt_s, &u);
+        self.accumulated.push(&h2(&q_w).transpose(), &g, &q_aa, &self.noise.bias_q(dt_s));
+        self.increment = Some(q_w);
+        Ok(())
+    }
+
+    fn take_accumulated(&mut self, f: &mut MatWriter<'_>, q: &mut MatWriter<'_>) {
+        self.accumulated.take(f, q);
+    }
 }
 
 impl AttitudeProcess for RotationErrorKinematicsModel {
@@ -178,6 +206,7 @@ impl AttitudeProcess for RotationErrorKinematicsModel {
         }
         self.hold.reset();
         self.increment = None;
+        self.accumulated = AccumulatedTransition::default();
     }
 
     fn q_nav_from_body(&self, x: &[f64]) -> Quat {

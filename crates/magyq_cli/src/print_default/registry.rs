@@ -82,6 +82,7 @@ fn ekf_default() -> DefaultSpec {
         detectors: Default::default(),
         updates: Vec::new(),
         stack_updates: false,
+        defer_covariance: false,
     }))
 }
 

@@ -1,0 +1,137 @@
+//! Deferred covariance propagation: the mean at every step, P only when an update needs it.
+//!
+//! `predict_deferred` propagates x through [`ProcessModel::accumulate`], which folds the
+//! step's transition and noise into the model's accumulator (Φ ← F_k Φ, Q ← Q + …, each
+//! model states its own rule). Before P is next used, `flush` propagates it once,
+//! P ← Φ P Φᵀ + Q, with the same kernel and variance ceiling as a per-step `predict`.
+//! `update_deferred` flushes only when its measurement applies, so epochs without an update
+//! cost the mean alone (the strapdown practice of propagating the covariance at the update
+//! rate with the accumulated transition).
+
+use crate::dense::all_finite;
+use crate::engine::Ekf;
+use crate::error::{EkfError, Fail, ModelError};
+use crate::model::{MeasurementModel, ProcessModel};
+use crate::report::UpdateReport;
+use crate::retract::normalize_quaternions;
+use crate::writer::MatWriter;
+
+impl Ekf {
+    /// Propagates x by `model.accumulate` and leaves P to [`Ekf::flush`]; a model that does
+    /// not accumulate gets a full [`Ekf::predict`] (after a flush). On an error x is unchanged.
+    pub fn predict_deferred<C: ?Sized, M: ProcessModel<C> + ?Sized>(
+        &mut self,
+        model: &mut M,
+        ctx: &C,
+    ) -> Result<(), EkfError> {
+        if !model.accumulates() {
+            self.flush(model)?;
+            return self.predict(model, ctx);
+        }
+        self.x_alt.copy_from_slice(&self.x);
+        let res = model.accumulate(ctx, &mut self.x);
+        normalize_quaternions(&self.layout, &mut self.x);
+        let fail = match res {
+            Err(e) => Some(Fail::Model(e)),
+            Ok(()) if !all_finite(&self.x) => Some(Fail::NonFiniteState("predict")),
+            Ok(()) => None,
+        };
+        if let Some(f) = fail {
+            self.x.copy_from_slice(&self.x_alt);
+            return Err(f.named(model.name()));
+        }
+        self.pending = true;
+        Ok(())
+    }
+
+    /// Whether P lags the mean (a deferred propagation not yet flushed).
+    pub fn covariance_pending(&self) -> bool {
+        self.pending
+    }
+
+    /// Forgets a pending propagation (after P was set anew, e.g. at initialisation). The
+    /// caller resets the model's accumulator.
+    pub fn discard_pending(&mut self) {
+        self.pending = false;
+    }
+
+    /// P ← Φ P Φᵀ + Q with the model's accumulated Φ and Q, if a propagation is pending.
+    pub fn flush<C: ?Sized, M: ProcessModel<C> + ?Sized>(
+        &mut self,
+        model: &mut M,
+    ) -> Result<(), EkfError> {
+        if !self.pending {
+            return Ok(());
+        }
+        self.pending = false;
+        self.flush_core(|f, q| {
+            model.take_accumulated(f, q);
+            Ok(())
+        })
+        .map_err(|e| e.named(model.name()))
+    }
+
+    /// [`Ekf::update`] on an engine whose covariance may be pending: `process` flushes it
+    /// first, and only if the measurement applies.
+    pub fn update_deferred<C, P, M>(
+        &mut self,
+        process: &mut P,
+        model: &mut M,
+        ctx: &C,
+    ) -> Result<UpdateReport, EkfError>
+    where
+        C: ?Sized,
+        P: ProcessModel<C> + ?Sized,
+        M: MeasurementModel<C> + ?Sized,
+    {
+        let (m, gate, consider) = (model.dim(), model.chi2_gate(), model.consider_mask());
+        let flush = |ekf: &mut Ekf| {
+            if !ekf.pending {
+                return Ok(());
+            }
+            ekf.pending = false;
+            ekf.flush_core(|f, q| {
+                process.take_accumulated(f, q);
+                Ok(())
+            })
+        };
+        self.update_core(
+            m,
+            gate,
+            consider,
+            |x, y, h, r, u| {
+                let applies = model.measure(ctx, x, y, h, r)?;
+                Ok((applies, applies && model.consider_direction(x, u)))
+            },
+            flush,
+        )
+        .map_err(|e| e.named(model.name()))
+    }
+
+    /// The covariance half of a propagation with F and Q written by `write`.
+    pub(crate) fn flush_core<W>(&mut self, write: W) -> Result<(), Fail>
+    where
+        W: FnOnce(&mut MatWriter<'_>, &mut MatWriter<'_>) -> Result<(), ModelError>,
+    {
+        let (n, n4) = (self.n, self.n4);
+        self.f.fill(0.0);
+        self.q.fill(0.0);
+        let mut fw = MatWriter::new(&mut self.f, n, n, n4);
+        let mut qw = MatWriter::new(&mut self.q, n, n, n4);
+        write(&mut fw, &mut qw).map_err(Fail::Model)?;
+        let (mut marked, mut q_rows) =
+            (fw.footprint().off_diagonal_rows, qw.footprint().off_diagonal_rows);
+        self.shape_for_ceiling(&mut marked, &mut q_rows);
+        if !self.propagate_covariance(marked, q_rows) {
+            return Err(if !all_finite(&self.f) {
+                Fail::NonFiniteInput("F")
+            } else if !all_finite(&self.q) {
+                Fail::NonFiniteInput("Q")
+            } else {
+                Fail::NonFiniteState("predict")
+            });
+        }
+        std::mem::swap(&mut self.p, &mut self.p_new);
+        Ok(())
+    }
+}
