@@ -69,7 +69,7 @@ fn baseline_steps_do_not_allocate() {
     };
     let samples: Vec<ImuSample> = sim.run().into_iter().map(|(s, _)| s).collect();
     let (warmup, counted) = (1000, 2000);
-    for name in ["marg_ekf.toml", "mekf.toml", "euler_dcm.toml", "quest.toml"] {
+    for name in ["marg_ekf.toml", "mekf.toml", "euler_dcm.toml", "quest.toml", "mekf_robust.toml"] {
         let text = std::fs::read_to_string(common::config(name)).unwrap();
         let mut f = FilterConfig::from_toml_str(&text, name).unwrap().build().unwrap();
         for s in &samples[..warmup] {
@@ -92,7 +92,9 @@ fn baseline_steps_do_not_allocate() {
             })
             .map(|(_, v)| *v)
             .sum();
-        assert!(applied > 1000, "{name}: {c:?}");
+        // mekf_robust updates at 10 Hz (and defers its covariance): fewer, but some
+        let least = if name == "mekf_robust.toml" { 100 } else { 1000 };
+        assert!(applied > least, "{name}: {c:?}");
         // the counter does see allocations (summary() builds strings)
         assert!(allocations(|| drop(f.summary())) > 0);
     }

@@ -130,14 +130,18 @@ fn below_the_ceiling_nothing_changes_bit_for_bit() {
 #[test]
 fn a_repeated_huge_amplification_stays_positive_definite() {
     let n = 6;
-    let p0 = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1e-4, 1e-4, 1e-4, 1e-6, 1e-6, 1e-6]));
+    let p0 = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![
+        1e-4, 1e-4, 1e-4, 1e-6, 1e-6, 1e-6,
+    ]));
     let mut f = DMatrix::identity(n, n);
     // roll and yaw both move with pitch, by the same gain: roll − yaw is untouched
     f[(0, 1)] = 1e5;
     f[(2, 1)] = 1e5;
     f[(0, 3)] = -0.01;
     f[(2, 3)] = -0.01;
-    let q = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1e-8, 1e-8, 1e-8, 1e-12, 1e-12, 1e-12]));
+    let q = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![
+        1e-8, 1e-8, 1e-8, 1e-12, 1e-12, 1e-12,
+    ]));
     let mut e = engine(n, 0, &p0);
     let c = 1e4;
     assert!(e.set_variance_ceiling(0, c));

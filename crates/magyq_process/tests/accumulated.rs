@@ -35,7 +35,13 @@ fn epoch(k: u64) -> Epoch {
         acc_b: None,
         mag_b_ut: None,
     };
-    Epoch { index: k, dt_s: 0.01, sample: sample(k), previous: Some(sample(k - 1)), ..Epoch::default() }
+    Epoch {
+        index: k,
+        dt_s: 0.01,
+        sample: sample(k),
+        previous: Some(sample(k - 1)),
+        ..Epoch::default()
+    }
 }
 
 fn engine(m: &mut RotationErrorKinematicsModel) -> Ekf {
@@ -50,7 +56,11 @@ fn engine(m: &mut RotationErrorKinematicsModel) -> Ekf {
     };
     let q0 = quat_from_euler_zyx(&EulerZyx { roll_rad: 0.3, pitch_rad: -0.4, yaw_rad: 2.0 });
     let mut p0 = DMatrix::zeros(6, 6);
-    m.initialise(&InitialConditions { q_nav_from_body: &q0, window: &w, dt_s: 0.01 }, ekf.x_mut(), &mut p0);
+    m.initialise(
+        &InitialConditions { q_nav_from_body: &q0, window: &w, dt_s: 0.01 },
+        ekf.x_mut(),
+        &mut p0,
+    );
     for i in 0..6 {
         for j in 0..=i {
             // correlated, so that Φ's bias coupling shows in P
