@@ -1,4 +1,4 @@
-//! The four baselines (marg_ekf, mekf, euler_dcm, quest) make no heap allocation per
+//! The baselines (marg_ekf, mekf, euler_dcm, quest) and mekf_robust make no heap allocation per
 //! `Filter::step` once initialised, on a rotating simulated run where their corrections apply.
 #![allow(unsafe_code)] // a counting global allocator needs `unsafe impl GlobalAlloc`
 #![allow(clippy::unwrap_used, clippy::expect_used)]
