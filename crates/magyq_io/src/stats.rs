@@ -40,6 +40,9 @@ pub struct ReaderStats {
     /// `sync = "nearest"`: magnetometer readings farther than half a gyroscope period from
     /// every gyroscope sample, dropped.
     pub mag_dropped_far: u64,
+    /// `sync = "imu"` / `"nearest"`: accelerometer readings of samples without a gyroscope
+    /// reading, dropped with their sample (the filters need the gyroscope to advance).
+    pub acc_dropped_without_gyro: u64,
 }
 
 impl ReaderStats {
@@ -74,6 +77,7 @@ impl ReaderStats {
         self.mag_superseded += o.mag_superseded;
         self.mag_attached_nearest += o.mag_attached_nearest;
         self.mag_dropped_far += o.mag_dropped_far;
+        self.acc_dropped_without_gyro += o.acc_dropped_without_gyro;
     }
 
     /// Takes out the rows of `ahead` (read but not yet delivered).
@@ -109,6 +113,7 @@ impl ReaderStats {
             ("mag_superseded", self.mag_superseded),
             ("mag_attached_nearest", self.mag_attached_nearest),
             ("mag_dropped_far", self.mag_dropped_far),
+            ("acc_dropped_without_gyro", self.acc_dropped_without_gyro),
         ]
         .into_iter()
         .filter(|(_, n)| *n > 0)

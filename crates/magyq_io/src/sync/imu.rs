@@ -12,7 +12,9 @@ use crate::stats::ReaderStats;
 /// A sample without gyroscope is not delivered: its magnetometer reading is held and attached
 /// to the next sample with a gyroscope reading that has none of its own (counted in
 /// [`ReaderStats::mag_attached_to_imu`]); a held reading replaced by a newer one, or met by a
-/// sample with its own, is dropped and counted in [`ReaderStats::mag_superseded`].
+/// sample with its own, is dropped and counted in [`ReaderStats::mag_superseded`]. An
+/// accelerometer reading without a gyroscope reading is dropped with its sample and counted in
+/// [`ReaderStats::acc_dropped_without_gyro`].
 pub struct ImuSynced<S> {
     inner: S,
     held_mag: Option<Vector3<f64>>,
@@ -34,6 +36,7 @@ impl<S: RecordSource> ImuSynced<S> {
 
     fn sync(&mut self, mut r: Record) -> Option<Record> {
         if r.sample.gyro_b.is_none() {
+            self.stats.acc_dropped_without_gyro += u64::from(r.sample.acc_b.is_some());
             if let Some(m) = r.sample.mag_b_ut {
                 self.stats.mag_superseded += u64::from(self.held_mag.is_some());
                 self.held_mag = Some(m);

@@ -61,6 +61,21 @@ pub(crate) mod test_source {
             Self { records }
         }
 
+        /// Adds a sample at `t_ns` with an accelerometer reading only (a CSV row whose gyro
+        /// cells are empty).
+        pub(crate) fn with_acc_only_at(self, t_ns: i64) -> Self {
+            let mut v: Vec<Record> = self.records.collect();
+            let sample = ImuSample {
+                t_ns,
+                gyro_b: None,
+                acc_b: Some(Vector3::new(0.0, 0.0, 9.8)),
+                mag_b_ut: None,
+            };
+            v.push(Record { index: 0, sample, truth: None });
+            v.sort_by_key(|r| r.sample.t_ns);
+            Self { records: v.into_iter() }
+        }
+
         /// The gyroscope sample at `t_ns` gets its own reading, x = −1.
         pub(crate) fn with_own_mag_at(self, t_ns: i64) -> Self {
             let mut v: Vec<Record> = self.records.collect();
@@ -91,5 +106,28 @@ pub(crate) mod test_source {
         fn sensors(&self) -> Option<SensorSet> {
             None
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::test_source::VecSource;
+    use super::{ImuSynced, NearestSynced};
+    use crate::input::RecordSource;
+
+    /// A row with an accelerometer reading but no gyroscope one is not delivered under the
+    /// gyro-driven policies; the dropped reading is counted, not lost silently.
+    #[test]
+    fn accelerometer_readings_without_a_gyroscope_are_counted_when_dropped() {
+        let source =
+            || VecSource::new(&[0, 10, 20, 30], &[], 1_000_000).with_acc_only_at(15_000_000);
+        let mut imu = ImuSynced::new(source());
+        assert_eq!(imu.by_ref().count(), 4);
+        assert_eq!(imu.stats().acc_dropped_without_gyro, 1);
+        let mut nearest = NearestSynced::new(source());
+        assert_eq!(nearest.by_ref().count(), 4);
+        assert_eq!(nearest.stats().acc_dropped_without_gyro, 1);
+        let counters = nearest.stats().policy_counters();
+        assert!(counters.contains(&("acc_dropped_without_gyro", 1)), "{counters:?}");
     }
 }

@@ -191,6 +191,7 @@ impl<S: RecordSource> Iterator for NearestSynced<S> {
                     }
                 }
                 Some(Ok(r)) => {
+                    self.stats.acc_dropped_without_gyro += u64::from(r.sample.acc_b.is_some());
                     if let Some(m) = r.sample.mag_b_ut {
                         self.hold(r.sample.t_ns, m);
                     }
