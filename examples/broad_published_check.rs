@@ -1,4 +1,4 @@
-//! Checks that `configs/madgwick_reference_code.toml` and `configs/mahony.toml` reproduce the
+//! Checks that `configs/madgwick_reference_code.toml` and `configs/mahony_reference_code.toml` reproduce the
 //! BROAD paper's published Madgwick and Mahony results (TAGP parameters) on every trial.
 //!
 //! ```text
@@ -24,7 +24,8 @@ use magyq::io::Record;
 const TOLERANCE_DEG: f64 = 0.1;
 
 /// (shipped config, upstream result file stem) of the reproductions.
-const CHECKS: [(&str, &str); 2] = [("madgwick_reference_code", "madgwick"), ("mahony", "mahony")];
+const CHECKS: [(&str, &str); 2] =
+    [("madgwick_reference_code", "madgwick"), ("mahony_reference_code", "mahony")];
 
 /// (total, heading, inclination) RMSE, degrees.
 type Rmse = [f64; 3];

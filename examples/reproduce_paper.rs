@@ -348,7 +348,7 @@ fn walk_1500m() {
     // The two configs that start from the BROAD example code's quaternion, started instead from
     // the TRIAD of the first sample (not plotted): separates the start from the filter.
     println!("-- the same with init = \"first_sample\" (TRIAD of the first sample) --");
-    for name in ["madgwick_reference_code.toml", "mahony.toml"] {
+    for name in ["madgwick_reference_code.toml", "mahony_reference_code.toml"] {
         let Some(text) = config_text(name) else { continue };
         let text = edited(
             &text,

@@ -126,7 +126,7 @@ fn a_filter_that_never_initialises_is_a_run_error_without_output() {
     }
     // a complementary filter waiting for a static window says the same
     let text = std::fs::read_to_string(common::config("mahony.toml")).expect("config");
-    let text = text.replace("init = \"first_sample_reference_code\"", "init = \"static_window\"");
+    let text = text.replace("init = \"first_sample\"", "init = \"static_window\"");
     let cfg = write(dir.path(), "m.toml", &text);
     let err = stderr(&code(&mut run(&cfg, &input, &out), 1));
     assert!(

@@ -60,7 +60,7 @@ fn madgwick_reference_code_reproduces_the_published_numbers() {
 
 #[test]
 fn mahony_reproduces_the_published_numbers() {
-    assert_reproduces("mahony.toml", "mahony");
+    assert_reproduces("mahony_reference_code.toml", "mahony");
 }
 
 /// Total RMSE of configs/madgwick.toml (the report's math) measured on the fixtures, degrees.

@@ -17,6 +17,10 @@ pub const SHIPPED_CONFIGS: &[(&str, &str)] = &[
         include_str!("../../../configs/madgwick_reference_code.toml"),
     ),
     ("configs/mahony.toml", include_str!("../../../configs/mahony.toml")),
+    (
+        "configs/mahony_reference_code.toml",
+        include_str!("../../../configs/mahony_reference_code.toml"),
+    ),
     ("configs/gyint.toml", include_str!("../../../configs/gyint.toml")),
     ("configs/marg_ekf.toml", include_str!("../../../configs/marg_ekf.toml")),
     ("configs/mekf.toml", include_str!("../../../configs/mekf.toml")),

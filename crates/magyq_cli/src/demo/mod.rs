@@ -24,6 +24,12 @@ use crate::shipped::shipped_configs;
 pub use extra::{WALK_SCENARIO, extra_recordings, simulated_walk};
 pub use sinks::EstimateFormat;
 
+/// Why two shipped configs are far off on the simulated walk.
+const REFERENCE_CODE_NOTE: &str = "The `*_reference_code` configs reproduce BROAD's published \
+runs, including the example code's start quaternion, which is the inverse rotation: right only \
+near BROAD's starting pose, up to 180° off elsewhere (the simulated walk). `madgwick` and \
+`mahony` are the same filters started from the TRIAD of the first sample.";
+
 /// Arguments of `magyq demo` (all optional).
 #[derive(Debug, clap::Args)]
 pub struct DemoArgs {
@@ -127,7 +133,7 @@ pub fn run_with(args: &DemoArgs, extra: Vec<Recording>) -> Result<(), CliError> 
     }
     let table = compare_markdown(&report);
     let text = format!(
-        "# magyq demo\n\nEvery shipped config on {}.\n\n{table}",
+        "# magyq demo\n\nEvery shipped config on {}.\n\n{table}\n{REFERENCE_CODE_NOTE}\n",
         what_ran(&recordings, &folder)
     );
     outputs.add_bytes(&md, text.as_bytes())?;
@@ -149,6 +155,7 @@ pub fn run_with(args: &DemoArgs, extra: Vec<Recording>) -> Result<(), CliError> 
     if !args.quiet && !is_stdout(args.json.as_deref()) {
         println!("magyq demo: {} configs on {}\n", configs.len(), what_ran(&recordings, &folder));
         print!("{table}");
+        println!("\n{REFERENCE_CODE_NOTE}");
         println!("\nwrote to {}/:", out.display());
         println!("  comparison.md, comparison.json   the table above, and as JSON");
         for s in &svgs {
