@@ -463,7 +463,7 @@ fn eval_tyrex_defaults_to_the_tyrex_presets() {
         .iter()
         .filter_map(|c| c["name"].as_str())
         .collect();
-    assert_eq!(names.len(), 10, "{names:?}");
+    assert_eq!(names.len(), 11, "{names:?}");
     for preset in ["mekf_robust", "magyq_tyrex", "gyint", "marg_ekf", "mekf", "euler_dcm", "quest"]
     {
         assert!(names.contains(&preset), "{preset} in {names:?}");

@@ -119,17 +119,9 @@ impl Ekf {
         let mut fw = MatWriter::new(&mut self.f, n, n, n4);
         let mut qw = MatWriter::new(&mut self.q, n, n, n4);
         write(&mut fw, &mut qw).map_err(Fail::Model)?;
-        let (mut marked, mut q_rows) =
-            (fw.footprint().off_diagonal_rows, qw.footprint().off_diagonal_rows);
-        self.shape_for_ceiling(&mut marked, &mut q_rows);
-        if !self.propagate_covariance(marked, q_rows) {
-            return Err(if !all_finite(&self.f) {
-                Fail::NonFiniteInput("F")
-            } else if !all_finite(&self.q) {
-                Fail::NonFiniteInput("Q")
-            } else {
-                Fail::NonFiniteState("predict")
-            });
+        let (marked, q_rows) = (fw.footprint().off_diagonal_rows, qw.footprint().off_diagonal_rows);
+        if let Some(fail) = self.propagate_written(marked, q_rows) {
+            return Err(fail);
         }
         std::mem::swap(&mut self.p, &mut self.p_new);
         Ok(())

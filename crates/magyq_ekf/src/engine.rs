@@ -292,29 +292,37 @@ impl Ekf {
         let mut fw = MatWriter::new(&mut self.f, n, n, n4);
         let mut qw = MatWriter::new(&mut self.q, n, n, n4);
         let res = model(&mut self.x, &mut fw, &mut qw);
-        let (mut marked, mut q_rows) =
-            (fw.footprint().off_diagonal_rows, qw.footprint().off_diagonal_rows);
+        let (marked, q_rows) = (fw.footprint().off_diagonal_rows, qw.footprint().off_diagonal_rows);
         if let Err(e) = res {
             self.x.copy_from_slice(&self.x_alt);
             return Err(Fail::Model(e));
         }
-        self.shape_for_ceiling(&mut marked, &mut q_rows);
-        // A NaN/Inf in F or Q always makes F P Fᵀ + Q non-finite, so F and Q are only
-        // inspected (to name the culprit) when the result is non-finite.
-        let p_ok = self.propagate_covariance(marked, q_rows);
+        let failed = self.propagate_written(marked, q_rows);
         normalize_quaternions(&self.layout, &mut self.x);
-        if !(p_ok && all_finite(&self.x)) {
+        if failed.is_some() || !all_finite(&self.x) {
             self.x.copy_from_slice(&self.x_alt);
-            return Err(if !all_finite(&self.f) {
-                Fail::NonFiniteInput("F")
-            } else if !all_finite(&self.q) {
-                Fail::NonFiniteInput("Q")
-            } else {
-                Fail::NonFiniteState("predict")
-            });
+            return Err(failed.unwrap_or(Fail::NonFiniteState("predict")));
         }
         std::mem::swap(&mut self.p, &mut self.p_new);
         Ok(())
+    }
+
+    /// P_new ← F P Fᵀ + Q from the F and Q written (rows `marked` / `q_rows` not diagonal),
+    /// after the variance ceiling; the failure, naming the culprit, when P_new is not finite.
+    pub(crate) fn propagate_written(&mut self, mut marked: u64, mut q_rows: u64) -> Option<Fail> {
+        self.shape_for_ceiling(&mut marked, &mut q_rows);
+        // A NaN/Inf in F or Q always makes F P Fᵀ + Q non-finite, so F and Q are only
+        // inspected (to name the culprit) when the result is non-finite.
+        if self.propagate_covariance(marked, q_rows) {
+            return None;
+        }
+        Some(if !all_finite(&self.f) {
+            Fail::NonFiniteInput("F")
+        } else if !all_finite(&self.q) {
+            Fail::NonFiniteInput("Q")
+        } else {
+            Fail::NonFiniteState("predict")
+        })
     }
 
     /// One update; `before_p` runs once the measurement applies, before P is read (a pending

@@ -7,18 +7,9 @@
 use magyq_ekf::{BlockKind, Ekf, StateLayout};
 use nalgebra::{DMatrix, Matrix3, SymmetricEigen};
 
-struct Lcg(u64);
+mod common;
 
-impl Lcg {
-    fn sym(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        2.0 * ((self.0 >> 11) as f64) / ((1u64 << 53) as f64) - 1.0
-    }
-    fn spd(&mut self, n: usize, scale: f64) -> DMatrix<f64> {
-        let l = DMatrix::from_fn(n, n, |_, _| self.sym());
-        (&l * l.transpose() + DMatrix::identity(n, n) * 0.1) * scale
-    }
-}
+use common::Lcg;
 
 /// Engine over [a (3, the capped block) at `offset`, others], P = p0.
 fn engine(n: usize, offset: usize, p0: &DMatrix<f64>) -> Ekf {
@@ -72,13 +63,13 @@ fn congruence(b_full: &DMatrix<f64>, offset: usize, c: f64) -> DMatrix<f64> {
 fn the_ceiling_is_the_congruence_of_the_propagated_covariance() {
     for (n, offset, seed) in [(6, 0, 1u64), (9, 3, 2), (15, 0, 3), (12, 4, 4)] {
         let mut rng = Lcg(seed);
-        let p0 = rng.spd(n, 1.0);
+        let p0 = rng.spd(n);
         let mut f = DMatrix::from_fn(n, n, |i, j| f64::from(u8::from(i == j)) + 0.2 * rng.sym());
         // an amplification of the block's second axis, as at an Euler-angle gimbal lock
         for r in 0..3 {
             f[(offset + r, offset + 1)] += 40.0 * (1.0 + r as f64);
         }
-        let q = rng.spd(n, 1e-3);
+        let q = rng.spd(n) * 1e-3;
         let c = 2.0;
         let mut e = engine(n, offset, &p0);
         assert!(e.set_variance_ceiling(offset, c));
@@ -107,9 +98,9 @@ fn the_ceiling_is_the_congruence_of_the_propagated_covariance() {
 fn below_the_ceiling_nothing_changes_bit_for_bit() {
     let n = 9;
     let mut rng = Lcg(7);
-    let p0 = rng.spd(n, 0.1);
+    let p0 = rng.spd(n) * 0.1;
     let f = DMatrix::from_fn(n, n, |i, j| f64::from(u8::from(i == j)) + 0.05 * rng.sym());
-    let q = rng.spd(n, 1e-4);
+    let q = rng.spd(n) * 1e-4;
     let (mut capped, mut free) = (engine(n, 0, &p0), engine(n, 0, &p0));
     assert!(capped.set_variance_ceiling(0, 1e4));
     for _ in 0..20 {

@@ -10,21 +10,9 @@ use magyq_ekf::{
 };
 use nalgebra::{DMatrix, DVector};
 
-struct Lcg(u64);
+mod common;
 
-impl Lcg {
-    fn sym(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        2.0 * ((self.0 >> 11) as f64) / ((1u64 << 53) as f64) - 1.0
-    }
-    fn mat(&mut self, r: usize, c: usize) -> DMatrix<f64> {
-        DMatrix::from_fn(r, c, |_, _| self.sym())
-    }
-    fn spd(&mut self, n: usize) -> DMatrix<f64> {
-        let l = self.mat(n, n);
-        &l * l.transpose() + DMatrix::identity(n, n) * 0.1
-    }
-}
+use common::Lcg;
 
 /// z = H x + v with a consider mask and an optional consider direction.
 struct Linear {

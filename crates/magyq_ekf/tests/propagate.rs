@@ -4,14 +4,9 @@
 use magyq_ekf::{BlockKind, Ekf, StateLayout};
 use nalgebra::DMatrix;
 
-struct Lcg(u64);
+mod common;
 
-impl Lcg {
-    fn sym(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        2.0 * ((self.0 >> 11) as f64) / ((1u64 << 53) as f64) - 1.0
-    }
-}
+use common::Lcg;
 
 /// An engine over a vector state of `n` with a random positive definite P (returned too).
 fn engine_with_random_p(n: usize, rng: &mut Lcg) -> (Ekf, DMatrix<f64>) {
