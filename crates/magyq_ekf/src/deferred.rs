@@ -84,7 +84,6 @@ impl Ekf {
         P: ProcessModel<C> + ?Sized,
         M: MeasurementModel<C> + ?Sized,
     {
-        let (m, gate, consider) = (model.dim(), model.chi2_gate(), model.consider_mask());
         let flush = |ekf: &mut Ekf| {
             if !ekf.pending {
                 return Ok(());
@@ -95,17 +94,7 @@ impl Ekf {
                 Ok(())
             })
         };
-        self.update_core(
-            m,
-            gate,
-            consider,
-            |x, y, h, r, u| {
-                let applies = model.measure(ctx, x, y, h, r)?;
-                Ok((applies, applies && model.consider_direction(x, u)))
-            },
-            flush,
-        )
-        .map_err(|e| e.named(model.name()))
+        self.update_model(model, ctx, flush)
     }
 
     /// The covariance half of a propagation with F and Q written by `write`.

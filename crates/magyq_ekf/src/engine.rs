@@ -225,8 +225,23 @@ impl Ekf {
         model: &mut M,
         ctx: &C,
     ) -> Result<UpdateReport, EkfError> {
-        let (m, gate, consider) = (model.dim(), model.chi2_gate(), model.consider_mask());
         self.refuse_pending().map_err(|e| e.named(model.name()))?;
+        self.update_model(model, ctx, |_| Ok(()))
+    }
+
+    /// One update of `model`; `before_p` as in `update_core`.
+    pub(crate) fn update_model<C, M, B>(
+        &mut self,
+        model: &mut M,
+        ctx: &C,
+        before_p: B,
+    ) -> Result<UpdateReport, EkfError>
+    where
+        C: ?Sized,
+        M: MeasurementModel<C> + ?Sized,
+        B: FnOnce(&mut Self) -> Result<(), Fail>,
+    {
+        let (m, gate, consider) = (model.dim(), model.chi2_gate(), model.consider_mask());
         self.update_core(
             m,
             gate,
@@ -235,7 +250,7 @@ impl Ekf {
                 let applies = model.measure(ctx, x, y, h, r)?;
                 Ok((applies, applies && model.consider_direction(x, u)))
             },
-            |_| Ok(()),
+            before_p,
         )
         .map_err(|e| e.named(model.name()))
     }
