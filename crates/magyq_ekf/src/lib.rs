@@ -26,6 +26,11 @@
 //! only the first four rows of F can be general (every shipped attitude filter), a register
 //! kernel forms T = F_G P and U = T F_Gᵀ in four-lane groups; other structures use faer's
 //! products. P, F and Q are stored with the leading dimension padded to a multiple of four.
+//!
+//! Two propagation options: a variance ceiling on a 3-dimensional block
+//! ([`Ekf::set_variance_ceiling`], a congruence applied inside the propagation), and deferred
+//! propagation ([`Ekf::predict_deferred`]: the mean at every step, P once before the next
+//! update that applies, with the transition and noise the process model accumulated).
 
 mod block_kernel;
 mod ceiling;
