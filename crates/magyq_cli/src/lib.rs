@@ -8,6 +8,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod allan;
 mod compare;
 mod configs_arg;
 pub mod demo;
@@ -26,6 +27,7 @@ mod simulate;
 mod tune;
 mod validate;
 
+pub use allan::AllanArgs;
 pub use compare::CompareArgs;
 pub use demo::DemoArgs;
 pub use eval::EvalArgs;
@@ -69,6 +71,8 @@ pub enum Command {
     /// Simulate a scenario (configs/scenarios/*.toml) into a magyq-sim CSV or a ROS 2 bag (MCAP)
     /// that `run` reads.
     Simulate(SimulateArgs),
+    /// Overlapping Allan deviation of a static recording: noise parameters (N, K, B) per axis and the TOML the configs take
+    Allan(AllanArgs),
 }
 
 /// An error with its exit code.
@@ -114,6 +118,7 @@ where
     let result = match cli.command {
         Command::Run(args) => run::run(&args),
         Command::Validate { configs } => validate::validate(&configs),
+        Command::Allan(args) => allan::run(&args),
         Command::Demo(args) => demo::run(&args),
         Command::Compare(args) => compare::run(&args),
         Command::Eval(args) => eval::run(&args),

@@ -1,0 +1,104 @@
+//! `magyq allan` on a static recording of known white noise: the gyroscope density comes back
+//! in the JSON and in the TOML fragment; a recording without readings is a run error.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: failing loudly is the point
+
+use assert_cmd::Command;
+
+const HEADER: &str = "t_s,gyro_x_rad_s,gyro_y_rad_s,gyro_z_rad_s,acc_x_m_s2,acc_y_m_s2,acc_z_m_s2,\
+mag_x_ut,mag_y_ut,mag_z_ut,truth_qw,truth_qx,truth_qy,truth_qz,pos_n_m,pos_e_m,pos_d_m,\
+field_n_ut,field_e_ut,field_d_ut,step,phase";
+
+/// Seeded standard normal samples (Box–Muller on a 64-bit LCG).
+struct Normal(u64);
+
+impl Normal {
+    fn uniform(&mut self) -> f64 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((self.0 >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+    fn next(&mut self) -> f64 {
+        let (u, v) = (self.uniform(), self.uniform());
+        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    }
+}
+
+/// 10 minutes at 100 Hz at rest: gyro white noise of density `n` rad/s/√Hz on every axis.
+fn static_record(path: &std::path::Path, n: f64) {
+    let mut g = Normal(21);
+    let mut text = format!(
+        "# magyq-sim 0.1.0; scenario=allan; rate_hz=100; seed=21; frame=ned; north=magnetic\n{HEADER}\n"
+    );
+    let s = n / 0.01f64.sqrt();
+    for k in 0..60_000 {
+        let gyro = [s * g.next(), s * g.next(), s * g.next()];
+        let acc = [0.01 * g.next(), 0.01 * g.next(), -9.81 + 0.01 * g.next()];
+        let mag = [20.0 + 0.05 * g.next(), 0.05 * g.next(), 40.0 + 0.05 * g.next()];
+        text += &format!(
+            "{},{},{},{},{},{},{},{},{},{},1,0,0,0,0,0,0,20,0,40,0,0\n",
+            k as f64 * 0.01,
+            gyro[0],
+            gyro[1],
+            gyro[2],
+            acc[0],
+            acc[1],
+            acc[2],
+            mag[0],
+            mag[1],
+            mag[2]
+        );
+    }
+    std::fs::write(path, text).unwrap();
+}
+
+#[test]
+fn allan_recovers_the_gyro_white_noise_density() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("static.csv");
+    let n = 2.0e-3;
+    static_record(&input, n);
+    let out = Command::cargo_bin("magyq")
+        .unwrap()
+        .args(["allan", "--max-tau-s", "30", "--json", "-", "--input"])
+        .arg(&input)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let axes = json["axes"].as_array().unwrap();
+    assert_eq!(axes.len(), 9, "three sensors × three axes");
+    for a in axes.iter().filter(|a| a["sensor"] == "gyro") {
+        let got = a["fit"]["white_noise"][0].as_f64().expect("white noise fitted");
+        assert!((got / n - 1.0).abs() < 0.05, "{}: N = {got} against {n}", a["axis"]);
+        assert!(a["curve"].as_array().unwrap().len() > 20);
+    }
+    // the table and the TOML fragment
+    let text = Command::cargo_bin("magyq")
+        .unwrap()
+        .args(["allan", "--max-tau-s", "30", "--input"])
+        .arg(&input)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&text.stdout);
+    assert!(
+        text.contains("gyro_noise_rad_s_sqrt_hz = [2.0")
+            || text.contains("gyro_noise_rad_s_sqrt_hz = [1.9"),
+        "{text}"
+    );
+}
+
+#[test]
+fn allan_on_a_missing_file_is_a_run_error_naming_it() {
+    let out = Command::cargo_bin("magyq")
+        .unwrap()
+        .args(["allan", "--input", "no/such/static.csv"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no/such/static.csv"));
+    let bad = Command::cargo_bin("magyq")
+        .unwrap()
+        .args(["allan", "--max-tau-s", "0", "--input", "x.csv"])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+}
