@@ -87,6 +87,45 @@ fn allan_recovers_the_gyro_white_noise_density() {
 }
 
 #[test]
+fn allan_writes_the_json_and_the_plot_together_and_refuses_a_wrong_extension() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("static.csv");
+    static_record(&input, 1.0e-3);
+    let (json, svg) = (dir.path().join("a.json"), dir.path().join("a.svg"));
+    let out = Command::cargo_bin("magyq")
+        .unwrap()
+        .args(["allan", "--max-tau-s", "10", "--input"])
+        .arg(&input)
+        .arg("--json")
+        .arg(&json)
+        .arg("--plot")
+        .arg(&svg)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("<svg") && text.contains("gyro") && text.contains("τ (s)"));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(report["axes"].as_array().unwrap().len(), 9);
+    // a plot name without .svg: refused before reading, the existing outputs kept
+    let bad = Command::cargo_bin("magyq")
+        .unwrap()
+        .args(["allan", "--input"])
+        .arg(&input)
+        .arg("--json")
+        .arg(&json)
+        .arg("--plot")
+        .arg(dir.path().join("a.png"))
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2), "{}", String::from_utf8_lossy(&bad.stderr));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--plot"));
+    assert!(!dir.path().join("a.png").exists());
+    assert_eq!(std::fs::read_to_string(&svg).unwrap(), text, "the earlier plot is kept");
+}
+
+#[test]
 fn allan_on_a_missing_file_is_a_run_error_naming_it() {
     let out = Command::cargo_bin("magyq")
         .unwrap()

@@ -9,6 +9,8 @@ use magyq_sensors::ImuSample;
 use serde::Serialize;
 
 use crate::CliError;
+use crate::outputs::Outputs;
+use magyq_eval::plot::AllanPanel;
 
 /// `magyq allan` arguments.
 #[derive(Debug, clap::Args)]
@@ -26,6 +28,9 @@ pub struct AllanArgs {
     /// Also write the curves and fits as JSON here (`-` = stdout, then nothing else is printed).
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// Also draw the curves as SVG: one log-log panel per sensor.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
 }
 
 /// Samples read before the sample periods are fixed (their median Δt per sensor).
@@ -95,6 +100,15 @@ pub(crate) fn run(args: &AllanArgs) -> Result<(), CliError> {
             args.max_tau_s
         )));
     }
+    let to_stdout = args.json.as_deref().is_some_and(|p| p.as_os_str() == "-");
+    let mut outputs = Outputs::new(to_stdout);
+    if let Some(p) = args.json.as_deref().filter(|_| !to_stdout) {
+        outputs.declare_format("--json", p, "JSON", &["json"])?;
+    }
+    if let Some(p) = args.plot.as_deref() {
+        outputs.declare_format("--plot", p, "SVG", &["svg"])?;
+    }
+    outputs.prepare([&args.input])?;
     let source = magyq_io::open_input(&args.input).map_err(CliError::run)?;
     let mut records = source.map(|r| r.map(|r| r.sample));
     let mut probe = Vec::with_capacity(PROBE);
@@ -169,18 +183,43 @@ pub(crate) fn run(args: &AllanArgs) -> Result<(), CliError> {
     let report = Report { input: args.input.display().to_string(), axes: &axes, notes: &notes };
     let json =
         serde_json::to_string_pretty(&report).map_err(|e| CliError::run(anyhow::anyhow!("{e}")))?;
-    match args.json.as_deref() {
-        Some(p) if p.as_os_str() == "-" => {
-            println!("{json}");
-            return Ok(());
-        }
-        Some(p) => std::fs::write(p, &json)
-            .map_err(|e| CliError::run(anyhow::anyhow!("{}: {e}", p.display())))?,
-        None => {}
+    if let Some(p) = args.json.as_deref().filter(|_| !to_stdout) {
+        outputs.add_bytes(p, json.as_bytes())?;
+    }
+    if let Some(p) = args.plot.as_deref() {
+        let title = format!("Allan deviation of {}", args.input.display());
+        let staged =
+            magyq_eval::plot::allan_curves(p, &title, &panels(&axes)).map_err(CliError::run)?;
+        outputs.add(staged)?;
+    }
+    // the JSON and the plot appear together, or neither does
+    outputs.commit()?;
+    if to_stdout {
+        println!("{json}");
+        return Ok(());
     }
     print!("{}", text_report(&axes, &notes));
     let _ = std::io::stdout().flush();
     Ok(())
+}
+
+/// One panel per sensor, one curve per axis.
+fn panels(axes: &[Axis]) -> Vec<AllanPanel> {
+    let mut out: Vec<AllanPanel> = Vec::new();
+    for a in axes {
+        if out.last().is_none_or(|p| p.title != a.sensor) {
+            out.push(AllanPanel {
+                title: a.sensor.to_owned(),
+                y_desc: format!("σ(τ) ({})", a.unit),
+                curves: Vec::new(),
+            });
+        }
+        if let Some(p) = out.last_mut() {
+            let pts = a.curve.iter().map(|q| (q.tau_s, q.adev)).collect();
+            p.curves.push((a.axis.to_string(), pts));
+        }
+    }
+    out
 }
 
 fn cell(v: Option<(f64, f64)>) -> String {
@@ -216,7 +255,7 @@ fn text_report(axes: &[Axis], notes: &[String]) -> String {
         (v.len() == 3).then(|| [v[0], v[1], v[2]])
     };
     let fmt = |v: [f64; 3]| format!("[{:.3e}, {:.3e}, {:.3e}]", v[0], v[1], v[2]);
-    s += "\n# [filter.process] noise keys of the EKF configs (rad/s/√Hz, rad/s/√s):\n";
+    s += "\n# [filter.process] noise keys of MAGYQ and the EKF configs (rad/s/√Hz, rad/s/√s):\n";
     match three("gyro", |f| f.white_noise.map(|w| w.0)) {
         Some(v) => s += &format!("gyro_noise_rad_s_sqrt_hz = {}\n", fmt(v)),
         None => s += "# gyro_noise_rad_s_sqrt_hz: no −½ slope on every axis\n",

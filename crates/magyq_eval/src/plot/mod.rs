@@ -3,6 +3,7 @@
 //! Every plot is titled, has axes with units and a legend; filters keep one colour across all
 //! plots of a run ([`palette`], keyed by the position of the config in the run's config list).
 
+pub mod allan;
 pub mod bars;
 mod legend;
 pub mod lines;
@@ -10,6 +11,7 @@ pub mod palette;
 pub mod run;
 mod svg;
 
+pub use allan::{AllanPanel, allan_curves};
 pub use bars::{BarGroup, grouped_bars, horizontal_bars};
 pub use lines::{Line, error_over_time};
 pub use palette::{color, color_hex};
