@@ -141,3 +141,21 @@ fn allan_on_a_missing_file_is_a_run_error_naming_it() {
         .unwrap();
     assert_eq!(bad.status.code(), Some(2));
 }
+
+/// A τ range whose clusters would need more memory than the bound is refused before any
+/// allocation (it used to size the rings from the flag).
+#[test]
+fn allan_refuses_a_max_tau_beyond_the_memory_bound() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("static.csv");
+    static_record(&input, 1.0e-3);
+    let out = Command::cargo_bin("magyq")
+        .unwrap()
+        .args(["allan", "--max-tau-s", "1e12", "--input"])
+        .arg(&input)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--max-tau-s") && err.contains("at most 1000000"), "{err}");
+}

@@ -22,9 +22,9 @@ pub struct AllanArgs {
     /// Largest averaging time τ, s (memory grows with it, not with the record).
     #[arg(long, default_value_t = 1000.0)]
     pub max_tau_s: f64,
-    /// Points of the τ grid per decade.
-    #[arg(long, default_value_t = 10)]
-    pub per_decade: usize,
+    /// Points of the τ grid per decade (1–100).
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u16).range(1..=100))]
+    pub per_decade: u16,
     /// Also write the curves and fits as JSON here (`-` = stdout, then nothing else is printed).
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -35,6 +35,9 @@ pub struct AllanArgs {
 
 /// Samples read before the sample periods are fixed (their median Δt per sensor).
 const PROBE: usize = 1000;
+
+/// Largest cluster size: the ring of each axis holds 2 m + 1 values (16 MB at this size).
+const MAX_CLUSTER: usize = 1_000_000;
 
 #[derive(Debug, Serialize)]
 struct Axis {
@@ -116,16 +119,33 @@ pub(crate) fn run(args: &AllanArgs) -> Result<(), CliError> {
         probe.push(r.map_err(CliError::run)?);
     }
     const SENSORS: [(&str, &str); 3] = [("gyro", "rad/s"), ("acc", "m/s²"), ("mag", "µT")];
-    let mut channels: Vec<Option<Channel>> = (0..3)
-        .map(|k| {
-            median_period(&probe, k).map(|tau0_s| {
-                let m_max = ((args.max_tau_s / tau0_s).floor() as usize).clamp(1, 10_000_000);
+    let periods: Vec<Option<f64>> = (0..3).map(|k| median_period(&probe, k)).collect();
+    // checked before anything is sized by it
+    for (k, tau0_s) in periods.iter().enumerate() {
+        let Some(tau0_s) = *tau0_s else { continue };
+        let m_max = args.max_tau_s / tau0_s;
+        if m_max > MAX_CLUSTER as f64 {
+            return Err(CliError::config(anyhow::anyhow!(
+                "--max-tau-s {}: {} needs clusters of {m_max:.0} samples at its period {tau0_s:.6} \
+                 s; at most {MAX_CLUSTER} (τ ≤ {:.0} s; memory grows with the largest cluster)",
+                args.max_tau_s,
+                SENSORS[k].0,
+                MAX_CLUSTER as f64 * tau0_s
+            )));
+        }
+    }
+    let mut channels: Vec<Option<Channel>> = periods
+        .iter()
+        .enumerate()
+        .map(|(k, tau0_s)| {
+            tau0_s.map(|tau0_s| {
+                let m_max = ((args.max_tau_s / tau0_s).floor() as usize).max(1);
                 Channel {
                     name: SENSORS[k].0,
                     unit: SENSORS[k].1,
                     tau0_s,
                     axes: std::array::from_fn(|_| {
-                        StreamingAllan::new(tau0_s, m_max, args.per_decade)
+                        StreamingAllan::new(tau0_s, m_max, usize::from(args.per_decade))
                     }),
                     last_t_ns: None,
                     irregular: 0,
