@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod allan;
+mod calibrate;
 mod compare;
 mod configs_arg;
 pub mod demo;
@@ -28,6 +29,7 @@ mod tune;
 mod validate;
 
 pub use allan::AllanArgs;
+pub use calibrate::{CalibrateArgs, CalibrateWhat};
 pub use compare::CompareArgs;
 pub use demo::DemoArgs;
 pub use eval::EvalArgs;
@@ -73,6 +75,8 @@ pub enum Command {
     Simulate(SimulateArgs),
     /// Overlapping Allan deviation of a static recording: noise parameters (N, K, B) per axis and the TOML the configs take
     Allan(AllanArgs),
+    /// Sensor corrections from a recording, printed as the `[input.calibration]` TOML every reader applies
+    Calibrate(CalibrateArgs),
 }
 
 /// An error with its exit code.
@@ -119,6 +123,7 @@ where
         Command::Run(args) => run::run(&args),
         Command::Validate { configs } => validate::validate(&configs),
         Command::Allan(args) => allan::run(&args),
+        Command::Calibrate(args) => calibrate::run(&args),
         Command::Demo(args) => demo::run(&args),
         Command::Compare(args) => compare::run(&args),
         Command::Eval(args) => eval::run(&args),

@@ -8,6 +8,7 @@ use magyq_sensors::SensorSet;
 
 use crate::bag::{BagReader, SQLITE_MAGIC, sqlite_bag_error};
 use crate::broad::{BroadReader, looks_like_broad};
+use crate::calibration::Calibrated;
 use crate::csv_map::MappedCsvReader;
 use crate::error::IoError;
 use crate::input_spec::InputSpec;
@@ -141,13 +142,17 @@ pub fn open_input(path: &Path) -> Result<Box<dyn RecordSource>, IoError> {
 ///   is recognised from the header line: BROAD, tyrex merged CSV, x-io Fusion sample. An
 ///   unrecognised header is [`IoError::UnknownLayout`].
 ///
-/// `spec.sync` then applies: `"imu"` wraps the reader in [`crate::ImuSynced`], `"nearest"` in
+/// `spec.calibration` corrects every reading last ([`Calibrated`]). `spec.sync` applies before: `"imu"` wraps the reader in [`crate::ImuSynced`], `"nearest"` in
 /// [`crate::NearestSynced`]; `"auto"` and `"exact"` read the first samples ahead (see
 /// [`crate::SyncPolicy`]).
 pub fn open_input_with(path: &Path, spec: &InputSpec) -> Result<Box<dyn RecordSource>, IoError> {
     spec.validate().map_err(IoError::InputSpec)?;
     let (source, mcap) = open_layout(path, spec)?;
-    apply_sync(source, spec.sync, mcap, path)
+    let synced = apply_sync(source, spec.sync, mcap, path)?;
+    if spec.calibration.is_empty() {
+        return Ok(synced);
+    }
+    Ok(Box::new(Calibrated::new(synced, &spec.calibration)))
 }
 
 impl RecordSource for Box<dyn RecordSource> {

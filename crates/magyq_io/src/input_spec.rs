@@ -7,6 +7,8 @@
 //! sync = "auto"               # or "exact", "imu", "nearest"
 //! reorder_window_s = 0.5
 //! mcap_crc = "check"          # or "skip"
+//! [input.calibration.gyro]     # sensor corrections (see [`Calibration`])
+//! bias_rad_s = [0.001, 0.0, -0.002]
 //! [input.csv]                 # any CSV layout (see [`CsvMapping`])
 //! time = { column = "t", unit = "s" }
 //! gyro = { columns = ["gx", "gy", "gz"], unit = "deg/s" }
@@ -15,6 +17,7 @@
 use magyq_spec::{KeyPath, SpecError, non_negative};
 use serde::{Deserialize, Serialize};
 
+use crate::calibration::Calibration;
 use crate::csv_map::CsvMapping;
 
 /// Where the sensors of a recording are and how their readings become samples.
@@ -38,6 +41,9 @@ pub struct InputSpec {
     /// CSV column mapping. When set it is used for every CSV input instead of layout sniffing.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub csv: Option<CsvMapping>,
+    /// Sensor corrections applied to every sample read ([`Calibration`]). Default none.
+    #[serde(skip_serializing_if = "Calibration::is_empty")]
+    pub calibration: Calibration,
 }
 
 impl Default for InputSpec {
@@ -49,6 +55,7 @@ impl Default for InputSpec {
             reorder_window_s: 0.5,
             mcap_crc: McapCrc::Check,
             csv: None,
+            calibration: Calibration::default(),
         }
     }
 }
@@ -69,6 +76,7 @@ impl InputSpec {
         if let Some(csv) = &self.csv {
             csv.validate(&path.key("csv"))?;
         }
+        self.calibration.validate(&path.key("calibration"))?;
         Ok(())
     }
 

@@ -16,6 +16,7 @@
 
 pub mod bag;
 pub mod broad;
+pub mod calibration;
 pub mod csv_map;
 pub mod error;
 pub mod estimate_csv;
@@ -38,6 +39,7 @@ pub mod units;
 
 pub use bag::BagReader;
 pub use broad::BroadReader;
+pub use calibration::{Calibrated, Calibration};
 pub use csv_map::{ColumnRef, CsvMapping, MappedCsvReader};
 pub use error::IoError;
 pub use estimate_csv::{EstimateCsvHeader, EstimateCsvWriter, EstimateTable, read_estimate_csv};

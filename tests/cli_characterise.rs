@@ -1,5 +1,6 @@
 //! `magyq allan` on a static recording of known white noise: the gyroscope density comes back
 //! in the JSON and in the TOML fragment; a recording without readings is a run error.
+//! `magyq calibrate gyro` on the same kind of record gives its bias as `[input.calibration]`.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: failing loudly is the point
 
 use assert_cmd::Command;
@@ -24,13 +25,18 @@ impl Normal {
 
 /// 10 minutes at 100 Hz at rest: gyro white noise of density `n` rad/s/√Hz on every axis.
 fn static_record(path: &std::path::Path, n: f64) {
+    static_record_with_bias(path, n, [0.0; 3]);
+}
+
+/// [`static_record`] with a constant gyro bias, rad/s.
+fn static_record_with_bias(path: &std::path::Path, n: f64, bias: [f64; 3]) {
     let mut g = Normal(21);
     let mut text = format!(
         "# magyq-sim 0.1.0; scenario=allan; rate_hz=100; seed=21; frame=ned; north=magnetic\n{HEADER}\n"
     );
     let s = n / 0.01f64.sqrt();
     for k in 0..60_000 {
-        let gyro = [s * g.next(), s * g.next(), s * g.next()];
+        let gyro = [bias[0] + s * g.next(), bias[1] + s * g.next(), bias[2] + s * g.next()];
         let acc = [0.01 * g.next(), 0.01 * g.next(), -9.81 + 0.01 * g.next()];
         let mag = [20.0 + 0.05 * g.next(), 0.05 * g.next(), 40.0 + 0.05 * g.next()];
         text += &format!(
@@ -158,4 +164,37 @@ fn allan_refuses_a_max_tau_beyond_the_memory_bound() {
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("--max-tau-s") && err.contains("at most 1000000"), "{err}");
+}
+
+#[test]
+fn calibrate_gyro_prints_the_bias_as_an_input_calibration_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("rest.csv");
+    let bias = [0.004, -0.0025, 0.001];
+    static_record_with_bias(&input, 1.0e-3, bias);
+    let out = Command::cargo_bin("magyq")
+        .unwrap()
+        .args(["calibrate", "gyro", "--input"])
+        .arg(&input)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    let table: toml::Table = toml::from_str(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));
+    let got = table["input"]["calibration"]["gyro"]["bias_rad_s"].as_array().unwrap();
+    for (g, b) in got.iter().zip(bias) {
+        // white noise 1e-2 rad/s per sample over 60 000 samples: standard error 4e-5
+        assert!((g.as_float().unwrap() - b).abs() < 2e-4, "{got:?} vs {bias:?}");
+    }
+    // a moving recording is refused
+    let moving = dir.path().join("moving.csv");
+    static_record_with_bias(&moving, 1.0, bias);
+    let out = Command::cargo_bin("magyq")
+        .unwrap()
+        .args(["calibrate", "gyro", "--input"])
+        .arg(&moving)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not at rest"));
 }
