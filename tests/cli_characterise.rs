@@ -4,24 +4,11 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: failing loudly is the point
 
 use assert_cmd::Command;
+use magyq::sim::rng::{Normal, Stream};
 
 const HEADER: &str = "t_s,gyro_x_rad_s,gyro_y_rad_s,gyro_z_rad_s,acc_x_m_s2,acc_y_m_s2,acc_z_m_s2,\
 mag_x_ut,mag_y_ut,mag_z_ut,truth_qw,truth_qx,truth_qy,truth_qz,pos_n_m,pos_e_m,pos_d_m,\
 field_n_ut,field_e_ut,field_d_ut,step,phase";
-
-/// Seeded standard normal samples (Box–Muller on a 64-bit LCG).
-struct Normal(u64);
-
-impl Normal {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        ((self.0 >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    fn next(&mut self) -> f64 {
-        let (u, v) = (self.uniform(), self.uniform());
-        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
-    }
-}
 
 /// 10 minutes at 100 Hz at rest: gyro white noise of density `n` rad/s/√Hz on every axis.
 fn static_record(path: &std::path::Path, n: f64) {
@@ -30,15 +17,15 @@ fn static_record(path: &std::path::Path, n: f64) {
 
 /// [`static_record`] with a constant gyro bias, rad/s.
 fn static_record_with_bias(path: &std::path::Path, n: f64, bias: [f64; 3]) {
-    let mut g = Normal(21);
+    let mut g = Normal::new(21, Stream::Analysis);
     let mut text = format!(
         "# magyq-sim 0.1.0; scenario=allan; rate_hz=100; seed=21; frame=ned; north=magnetic\n{HEADER}\n"
     );
     let s = n / 0.01f64.sqrt();
     for k in 0..60_000 {
-        let gyro = [bias[0] + s * g.next(), bias[1] + s * g.next(), bias[2] + s * g.next()];
-        let acc = [0.01 * g.next(), 0.01 * g.next(), -9.81 + 0.01 * g.next()];
-        let mag = [20.0 + 0.05 * g.next(), 0.05 * g.next(), 40.0 + 0.05 * g.next()];
+        let gyro = [bias[0] + s * g.normal(), bias[1] + s * g.normal(), bias[2] + s * g.normal()];
+        let acc = [0.01 * g.normal(), 0.01 * g.normal(), -9.81 + 0.01 * g.normal()];
+        let mag = [20.0 + 0.05 * g.normal(), 0.05 * g.normal(), 40.0 + 0.05 * g.normal()];
         text += &format!(
             "{},{},{},{},{},{},{},{},{},{},1,0,0,0,0,0,0,20,0,40,0,0\n",
             k as f64 * 0.01,
