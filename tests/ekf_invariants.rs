@@ -5,8 +5,8 @@
 //!
 //! - ``*_keeps_its_invariants`: a property test (proptest, deterministic seed),
 //!   [`CASES`] cases × [`STEPS`] steps per config; a failure prints the case to replay.
-//! - `soak_*` (ignored; `tools/soak.sh` runs them in release): 10⁷ steps of one streamed input
-//!   with the same checks after every step.
+//! - `soak_*`: one long streamed input with the same checks after every step, 5·10⁴ steps in the
+//!   test command and 10⁷ in release through `tools/soak.sh` (`MAGYQ_SOAK_STEPS`).
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: failing loudly is the point
 
 use std::path::PathBuf;
@@ -503,8 +503,16 @@ fn mekf_robust_keeps_its_invariants() {
     keeps_its_invariants("mekf_robust.toml");
 }
 
-/// Steps of the soak runs.
-const SOAK_STEPS: usize = 10_000_000;
+/// Steps of a soak run in the test command; `MAGYQ_SOAK_STEPS` sets more (`tools/soak.sh`
+/// runs 10⁷ in release).
+const SOAK_STEPS_DEFAULT: usize = 50_000;
+
+fn soak_steps() -> usize {
+    match std::env::var("MAGYQ_SOAK_STEPS") {
+        Ok(v) => v.parse().unwrap_or_else(|e| panic!("MAGYQ_SOAK_STEPS={v}: {e}")),
+        Err(_) => SOAK_STEPS_DEFAULT,
+    }
+}
 
 fn soak(file: &str) {
     let shipped = shipped_ekf_configs()
@@ -523,31 +531,29 @@ fn soak(file: &str) {
     let mut filter = build(&shipped);
     let started = std::time::Instant::now();
     let input = InputStream::new(p, shipped.max_gap_s);
-    let initialised = drive(filter.as_mut(), input, SOAK_STEPS).unwrap_or_else(|e| panic!("{e}"));
+    let steps = soak_steps();
+    let initialised = drive(filter.as_mut(), input, steps).unwrap_or_else(|e| panic!("{e}"));
     let summary = filter.summary();
     let gaps = summary.counters.iter().find(|(k, _)| k == "time_gaps.reinitialised");
     println!(
-        "soak {file}: {SOAK_STEPS} steps, {initialised} initialised, checks passed, {:.1} s; \
+        "soak {file}: {steps} steps, {initialised} initialised, checks passed, {:.1} s; \
          {gaps:?}",
         started.elapsed().as_secs_f64()
     );
-    assert!(initialised > SOAK_STEPS as u64 / 2);
+    assert!(initialised > steps as u64 / 2);
 }
 
 #[test]
-#[ignore = "10^7 steps: run by tools/soak.sh in release"]
 fn soak_magyq() {
     soak("magyq.toml");
 }
 
 #[test]
-#[ignore = "10^7 steps: run by tools/soak.sh in release"]
 fn soak_mekf_robust() {
     soak("mekf_robust.toml");
 }
 
 #[test]
-#[ignore = "10^7 steps: run by tools/soak.sh in release"]
 fn soak_euler_dcm() {
     soak("euler_dcm.toml");
 }

@@ -9,4 +9,5 @@ set -uo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_BUILD_JOBS="${CARGO_BUILD_JOBS:-2}"
 filter="${1:-soak_}"
-nice -n 10 cargo test --release --test ekf_invariants -- --ignored --nocapture --test-threads=1 "$filter"
+MAGYQ_SOAK_STEPS="${MAGYQ_SOAK_STEPS:-10000000}" \
+  nice -n 10 cargo test --release --test ekf_invariants -- --nocapture --test-threads=1 "$filter"
