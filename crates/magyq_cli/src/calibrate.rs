@@ -26,6 +26,11 @@ pub enum CalibrateWhat {
         #[arg(long, default_value_t = 0.02)]
         max_std_rad_s: f64,
     },
+    /// Magnetometer hard and soft iron: an ellipsoid fit of a recording turned through all
+    /// orientations
+    Mag(crate::calibrate_mag::CalibrateMagArgs),
+    /// Accelerometer offset and scale: six or more static orientations, each axis up and down
+    Acc(crate::calibrate_acc::CalibrateAccArgs),
 }
 
 /// Running mean and variance (Welford) of a 3-vector.
@@ -54,6 +59,8 @@ impl Moments {
 pub(crate) fn run(args: &CalibrateArgs) -> Result<(), CliError> {
     match &args.what {
         CalibrateWhat::Gyro { input, max_std_rad_s } => gyro(input, *max_std_rad_s),
+        CalibrateWhat::Mag(a) => crate::calibrate_mag::run(a),
+        CalibrateWhat::Acc(a) => crate::calibrate_acc::run(a),
     }
 }
 

@@ -10,6 +10,9 @@ use clap::{Parser, Subcommand};
 
 mod allan;
 mod calibrate;
+mod calibrate_acc;
+mod calibrate_input;
+mod calibrate_mag;
 mod compare;
 mod configs_arg;
 pub mod demo;
@@ -30,6 +33,8 @@ mod validate;
 
 pub use allan::AllanArgs;
 pub use calibrate::{CalibrateArgs, CalibrateWhat};
+pub use calibrate_acc::CalibrateAccArgs;
+pub use calibrate_mag::CalibrateMagArgs;
 pub use compare::CompareArgs;
 pub use demo::DemoArgs;
 pub use eval::EvalArgs;

@@ -1,0 +1,52 @@
+//! The recording `magyq calibrate mag` and `acc` read: `--input` with `--input-map` /
+//! `--topics`, the sensor's own `[input.calibration]` table left out so the fit sees raw
+//! readings.
+
+use std::path::Path;
+
+use magyq_io::{Calibration, InputSpec, RecordSource};
+
+use crate::{CliError, InputMapArgs};
+
+/// The sensor whose calibration is being fitted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Sensor {
+    Mag,
+    Acc,
+}
+
+impl Sensor {
+    fn name(self) -> &'static str {
+        match self {
+            Sensor::Mag => "mag",
+            Sensor::Acc => "acc",
+        }
+    }
+
+    /// Removes this sensor's table; true when there was one.
+    fn strip(self, c: &mut Calibration) -> bool {
+        match self {
+            Sensor::Mag => c.mag.take().is_some(),
+            Sensor::Acc => c.acc.take().is_some(),
+        }
+    }
+}
+
+/// The opened input, and a `#` note when the map's table for `sensor` was left out.
+pub(crate) fn open(
+    input: &Path,
+    map: &InputMapArgs,
+    sensor: Sensor,
+) -> Result<(Box<dyn RecordSource>, Option<String>), CliError> {
+    let mut spec: InputSpec = map.load()?.apply(None).unwrap_or_default();
+    let note = sensor.strip(&mut spec.calibration).then(|| {
+        format!(
+            "# [input.calibration.{0}] of the input map left out: the fit is of the raw readings \
+             and replaces it",
+            sensor.name()
+        )
+    });
+    let source = magyq_io::open_input_with(input, &spec)
+        .map_err(|e| CliError::run(anyhow::anyhow!("{e}")))?;
+    Ok((source, note))
+}
