@@ -78,6 +78,7 @@ fn hard_and_soft_iron_are_recovered_and_the_heading_is_restored() {
             sq_raw += wrap(heading(&raw) - psi).powi(2);
         }
         let rms_deg = (sq / n as f64).sqrt().to_degrees();
+        eprintln!("seed {seed}: heading RMS {rms_deg:.3}° after calibration");
         assert!(rms_deg <= 0.3, "seed {seed}: heading RMS {rms_deg}°");
         assert!((sq_raw / n as f64).sqrt().to_degrees() > 10.0, "the distortion matters");
     }
