@@ -8,6 +8,11 @@
 //! optimal update with δx_c and P_cc restored afterwards: the other states are corrected exactly
 //! as before, and P stays positive semi-definite because it is a Joseph form.
 //!
+//! A partial update (`MeasurementModel::consider_gain` β ∈ (0, 1]; Brink 2017) gives the
+//! consider states β of their optimal correction: with the gain K̃ = (I − (1−β) E Eᵀ) K the
+//! Joseph form is P_opt + (1−β)² E Eᵀ (P⁻ − P_opt) E Eᵀ, so only the consider block differs
+//! from the optimal update: δx_c ← β δx_c, P_cc ← P_cc,opt + (1−β)² (P⁻_cc − P_cc,opt).
+//!
 //! A consider *direction* u (`MeasurementModel::consider_direction`, e.g. the heading direction
 //! of the attitude error for a tilt-only update) is the same in a rotated basis whose first
 //! axis is û: with Π the orthogonal projection onto the consider subspace (the masked axes and
@@ -20,15 +25,22 @@ use crate::engine::Ekf;
 const MIN_DIRECTION_NORM: f64 = 1e-12;
 
 impl Ekf {
-    /// δx_c ← 0 and Pw_cc ← P_cc for the components c whose bits are set in `mask`
-    /// (bit j = error-state component j).
-    pub(crate) fn keep_consider_states(&mut self, mask: u64) {
+    /// δx_c ← β δx_c and Pw_cc ← Pw_cc + (1−β)² (P_cc − Pw_cc) for the components c whose
+    /// bits are set in `mask` (bit j = error-state component j); β = `gain` (0: δx_c ← 0,
+    /// Pw_cc ← P_cc exactly).
+    pub(crate) fn keep_consider_states(&mut self, mask: u64, gain: f64) {
         let n4 = self.n4;
         let set = |j: usize| j < 64 && mask & (1 << j) != 0;
+        let keep = (1.0 - gain) * (1.0 - gain);
         for j in (0..self.n).filter(|&j| set(j)) {
-            self.dx[j] = 0.0;
+            self.dx[j] *= gain;
             for i in (0..self.n).filter(|&i| set(i)) {
-                self.pw[j * n4 + i] = self.p[j * n4 + i];
+                let k = j * n4 + i;
+                self.pw[k] = if gain == 0.0 {
+                    self.p[k]
+                } else {
+                    self.pw[k] + keep * (self.p[k] - self.pw[k])
+                };
             }
         }
     }
@@ -43,7 +55,9 @@ impl Ekf {
     /// With Π = E Eᵀ + û ûᵀ (E: the masked axes, û ⊥ them) and D = P − Pw, w = D û, s = ûᵀ w,
     /// the product is O(n²): (Π D Π)_ij = [i ∈ E] w_i û_j + [j ∈ E] û_i w_j + s û_i û_j outside
     /// the masked block (inside it, D_ij: the restore).
-    pub(crate) fn keep_consider_subspace(&mut self, mask: u64) -> bool {
+    /// With a partial update (β = `gain` > 0) on the masked axes the cross terms carry (1 − β)
+    /// (Π = (1−β) E Eᵀ + û ûᵀ).
+    pub(crate) fn keep_consider_subspace(&mut self, mask: u64, gain: f64) -> bool {
         let (n, n4) = (self.n, self.n4);
         let set = |j: usize| j < 64 && mask & (1 << j) != 0;
         let u = &mut self.u_dir[..n];
@@ -72,10 +86,10 @@ impl Ekf {
             for i in 0..n {
                 let mut add = s * (u[i] * u[j]);
                 if set(i) {
-                    add += w[i] * u[j];
+                    add += (1.0 - gain) * w[i] * u[j];
                 }
                 if set(j) {
-                    add += u[i] * w[j];
+                    add += (1.0 - gain) * u[i] * w[j];
                 }
                 self.pw[j * n4 + i] += add;
             }

@@ -242,10 +242,17 @@ impl Ekf {
         B: FnOnce(&mut Self) -> Result<(), Fail>,
     {
         let (m, gate, consider) = (model.dim(), model.chi2_gate(), model.consider_mask());
+        let gain = model.consider_gain();
+        if !(0.0..=1.0).contains(&gain) {
+            return Err(EkfError::Model {
+                model: model.name().to_string(),
+                source: ModelError::new(format!("consider_gain {gain} is outside [0, 1]")),
+            });
+        }
         self.update_core(
             m,
             gate,
-            consider,
+            (consider, gain),
             |x, y, h, r, u| {
                 let applies = model.measure(ctx, x, y, h, r)?;
                 Ok((applies, applies && model.consider_direction(x, u)))
@@ -291,8 +298,14 @@ impl Ekf {
         ) -> Result<bool, ModelError>,
     {
         self.refuse_pending().map_err(|e| e.named(name))?;
-        self.update_core(m, chi2_gate, 0, |x, y, h, r, _| Ok((f(x, y, h, r)?, false)), |_| Ok(()))
-            .map_err(|e| e.named(name))
+        self.update_core(
+            m,
+            chi2_gate,
+            (0, 0.0),
+            |x, y, h, r, _| Ok((f(x, y, h, r)?, false)),
+            |_| Ok(()),
+        )
+        .map_err(|e| e.named(name))
     }
 
     fn predict_core<F>(&mut self, model: F) -> Result<(), Fail>
@@ -346,7 +359,7 @@ impl Ekf {
         &mut self,
         m: usize,
         gate: Option<f64>,
-        consider: u64,
+        (consider, consider_gain): (u64, f64),
         model: F,
         before_p: B,
     ) -> Result<UpdateReport, Fail>
@@ -401,11 +414,11 @@ impl Ekf {
             BlockOut::NonFinite => return Err(Fail::NonFiniteState("update")),
         };
         if direction {
-            self.keep_consider_subspace(consider);
+            self.keep_consider_subspace(consider, consider_gain);
         }
         if consider != 0 {
             // (after a direction too: the masked block then is P's exactly, not up to rounding)
-            self.keep_consider_states(consider);
+            self.keep_consider_states(consider, consider_gain);
         }
         self.commit_update()?;
         Ok(UpdateReport { outcome: UpdateOutcome::Applied, nis, dim: m })

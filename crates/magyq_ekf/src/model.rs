@@ -56,6 +56,13 @@ pub trait MeasurementModel<C: ?Sized>: Send {
     fn consider_mask(&self) -> u64 {
         0
     }
+    /// The fraction β ∈ [0, 1] of their optimal correction the consider states receive: 0 is
+    /// the Schmidt–Kalman consider update, 1 the optimal update, between a partial update
+    /// (Brink 2017, "Partial-update Schmidt–Kalman filter", JGCD 40(9)); P is the Joseph form
+    /// of that gain in every case. 0 by default.
+    fn consider_gain(&self) -> f64 {
+        0.0
+    }
     /// A direction of δx this update must not change either (a consider direction, e.g. the
     /// heading direction of the attitude error for a tilt-only update), written into `u`
     /// (dx_dim, zeroed by the engine; any length). Called after `measure` returned true, with

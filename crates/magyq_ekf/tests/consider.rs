@@ -2,7 +2,9 @@
 //! against the dense Joseph form with the consider rows of the gain set to zero, for the
 //! small-block kernel (m ≤ 3), the scalar-row path (m = 4, non-diagonal R) and a 14-state
 //! layout; refused by stacked updates. A consider direction (`consider_direction`) against the
-//! Joseph form with the gain K̃ = (I − Π) K, Π the projection onto the consider subspace.
+//! Joseph form with the gain K̃ = (I − Π) K, Π the projection onto the consider subspace. A
+//! partial update (`consider_gain` β) against the Joseph form with the consider rows of the gain
+//! scaled by β, with and without a direction.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: failing loudly is the point
 
 use magyq_ekf::{
@@ -21,6 +23,7 @@ struct Linear {
     z: DVector<f64>,
     mask: u64,
     direction: Option<DVector<f64>>,
+    gain: f64,
 }
 
 impl MeasurementModel<()> for Linear {
@@ -32,6 +35,9 @@ impl MeasurementModel<()> for Linear {
     }
     fn consider_mask(&self) -> u64 {
         self.mask
+    }
+    fn consider_gain(&self) -> f64 {
+        self.gain
     }
     fn has_consider_direction(&self) -> bool {
         self.direction.is_some()
@@ -76,13 +82,27 @@ fn case(blocks: &[usize], m: usize, diagonal_r: bool, mask: u64, seed: u64) {
     case_with(blocks, m, diagonal_r, mask, None, seed);
 }
 
-/// [`case`] with a consider direction (any length; its masked components do not count).
+/// [`case_with`] with the consider gain β = 0 (the Schmidt–Kalman update).
 fn case_with(
     blocks: &[usize],
     m: usize,
     diagonal_r: bool,
     mask: u64,
     direction: Option<DVector<f64>>,
+    seed: u64,
+) {
+    case_partial(blocks, m, diagonal_r, mask, direction, 0.0, seed);
+}
+
+/// [`case`] with a consider direction (any length; its masked components do not count) and
+/// the consider gain β.
+fn case_partial(
+    blocks: &[usize],
+    m: usize,
+    diagonal_r: bool,
+    mask: u64,
+    direction: Option<DVector<f64>>,
+    gain: f64,
     seed: u64,
 ) {
     let mut rng = Lcg(seed);
@@ -105,16 +125,22 @@ fn case_with(
             ekf.set_p_entry(i, j, p0[(i, j)]);
         }
     }
-    let mut model =
-        Linear { h: h.clone(), r: r.clone(), z: z.clone(), mask, direction: direction.clone() };
+    let mut model = Linear {
+        h: h.clone(),
+        r: r.clone(),
+        z: z.clone(),
+        mask,
+        direction: direction.clone(),
+        gain,
+    };
     ekf.update(&mut model, &()).unwrap();
 
-    // Dense Schmidt–Kalman: optimal gain, consider rows zeroed (and the gain's component along
-    // the normalised direction removed), Joseph form.
+    // Dense Schmidt–Kalman: optimal gain, consider rows scaled by β (zeroed for β = 0; and the
+    // gain's component along the normalised direction removed), Joseph form.
     let s = &h * &p0 * h.transpose() + &r;
     let mut k = &p0 * h.transpose() * s.try_inverse().unwrap();
     for i in (0..n).filter(|&i| mask & (1 << i) != 0) {
-        k.row_mut(i).fill(0.0);
+        k.row_mut(i).scale_mut(gain);
     }
     if let Some(d) = &direction {
         let mut u = d.clone();
@@ -136,7 +162,7 @@ fn case_with(
     }
     for i in 0..n {
         assert!((ekf.x()[i] - x1[i]).abs() < 1e-10, "x[{i}]: {} vs {}", ekf.x()[i], x1[i]);
-        if mask & (1 << i) != 0 {
+        if mask & (1 << i) != 0 && gain == 0.0 {
             assert_eq!(ekf.x()[i], x0[i], "consider state {i} changed");
         }
         for j in 0..n {
@@ -147,7 +173,7 @@ fn case_with(
                 ekf.p(i, j),
                 p1[(i, j)]
             );
-            if mask & (1 << i) != 0 && mask & (1 << j) != 0 {
+            if mask & (1 << i) != 0 && mask & (1 << j) != 0 && gain == 0.0 {
                 assert_eq!(ekf.p(i, j), p0[(i, j)], "consider block P({i},{j}) changed");
             }
         }
@@ -189,6 +215,7 @@ fn stacked_updates_refuse_consider_states() {
             z: DVector::zeros(3),
             mask: 0,
             direction: None,
+            gain: 0.0,
         }),
         Box::new(Linear {
             h: h.clone(),
@@ -196,6 +223,7 @@ fn stacked_updates_refuse_consider_states() {
             z: DVector::zeros(3),
             mask: 0b111000,
             direction: None,
+            gain: 0.0,
         }),
     ];
     let mut reports = vec![UpdateReport::not_applicable(0); 2];
@@ -222,6 +250,52 @@ fn consider_direction_matches_dense_projected_gain() {
 }
 
 #[test]
+fn partial_updates_match_the_dense_joseph_form_of_the_scaled_gain() {
+    for seed in 1..20 {
+        let mut rng = Lcg(2000 + seed);
+        let d6 = DVector::from_fn(6, |i, _| if i < 3 { rng.sym() } else { 0.0 });
+        for gain in [0.05, 0.5, 1.0] {
+            case_partial(&[3, 3], 3, true, 0b111000, None, gain, seed);
+            case_partial(&[3, 3], 4, false, 0b111000, None, gain, seed);
+            case_partial(&[3, 3], 3, true, 0b111000, Some(d6.clone()), gain, seed);
+            case_partial(&[4, 3, 3, 4], 3, true, 0b11_1111_0000_0000, None, gain, seed);
+        }
+    }
+}
+
+#[test]
+fn a_gain_of_one_is_the_optimal_update_and_outside_zero_one_is_refused() {
+    // β = 1 with a mask equals no mask at all
+    let mut one = Ekf::new(layout(&[3, 3]), 3);
+    one.set_p_diagonal(0, &[1.0, 2.0, 3.0, 0.5, 0.5, 0.5]);
+    let mut none = one.clone();
+    let h = DMatrix::from_fn(3, 6, |i, j| if i == j || j == i + 3 { 1.0 } else { 0.0 });
+    let z = DVector::from_vec(vec![0.3, -0.2, 0.1]);
+    let model = |mask, gain| Linear {
+        h: h.clone(),
+        r: DMatrix::identity(3, 3) * 0.1,
+        z: z.clone(),
+        mask,
+        direction: None,
+        gain,
+    };
+    one.update(&mut model(0b111000, 1.0), &()).unwrap();
+    none.update(&mut model(0, 0.0), &()).unwrap();
+    for i in 0..6 {
+        assert!((one.x()[i] - none.x()[i]).abs() < 1e-14);
+        for j in 0..6 {
+            assert!((one.p(i, j) - none.p(i, j)).abs() < 1e-14, "P({i},{j})");
+        }
+    }
+    for bad in [-0.1, 1.5, f64::NAN] {
+        let before = one.x().to_vec();
+        let err = one.update(&mut model(0b111000, bad), &()).unwrap_err();
+        assert!(err.to_string().contains("consider_gain"), "{err}");
+        assert_eq!(one.x(), &before[..]);
+    }
+}
+
+#[test]
 fn a_direction_inside_the_mask_is_the_mask_alone() {
     let d = DVector::from_fn(6, |i, _| if i >= 3 { 1.0 } else { 0.0 });
     case_with(&[3, 3], 3, true, 0b111000, Some(d), 3);
@@ -238,6 +312,7 @@ fn stacked_updates_refuse_consider_directions() {
         z: DVector::zeros(3),
         mask: 0,
         direction: Some(DVector::from_element(6, 1.0)),
+        gain: 0.0,
     })];
     let mut reports = vec![UpdateReport::not_applicable(0); 1];
     let err = ekf.update_stacked(&mut models, &(), &mut reports).unwrap_err();

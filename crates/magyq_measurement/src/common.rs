@@ -285,6 +285,16 @@ pub fn optional_vector(
     require_vector(layout, path, name, len).map(Some)
 }
 
+/// Checks `consider_gain` (β of a partial update, `MeasurementModel::consider_gain`): within
+/// [0, 1], a SpecError at `path.consider_gain` otherwise.
+pub fn check_consider_gain(path: &KeyPath, gain: f64) -> Result<(), SpecError> {
+    if (0.0..=1.0).contains(&gain) {
+        Ok(())
+    } else {
+        Err(SpecError::new(path.key("consider_gain"), format!("must be within [0, 1], got {gain}")))
+    }
+}
+
 /// The name of the heading direction of the attitude error in `consider` lists: a consider
 /// direction, not a block (see `MeasurementModel::consider_direction`).
 pub const CONSIDER_HEADING: &str = "heading";

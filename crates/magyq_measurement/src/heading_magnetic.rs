@@ -33,7 +33,9 @@ use magyq_spec::{KeyPath, SpecError, non_negative, positive};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use crate::common::{AttitudeSlot, EpochSequence, check_common, consider_mask, require_attitude};
+use crate::common::{
+    AttitudeSlot, EpochSequence, check_common, check_consider_gain, consider_mask, require_attitude,
+};
 use crate::spec::{BoxedMeasurement, MeasurementModelSpec};
 
 /// Spec of `kind = "heading_magnetic"`.
@@ -101,6 +103,9 @@ pub struct HeadingMagneticSpec {
     /// `["gyro_bias"]`. Default none.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub consider: Vec<String>,
+    /// Fraction of their optimal correction the `consider` blocks receive (a partial update,
+    /// Brink 2017; 0: none). Default 0.
+    pub consider_gain: f64,
 }
 
 impl Default for HeadingMagneticSpec {
@@ -125,6 +130,7 @@ impl Default for HeadingMagneticSpec {
             chi2_gate: None,
             r_inflation: 1.0,
             consider: Vec::new(),
+            consider_gain: 0.0,
         }
     }
 }
@@ -155,6 +161,7 @@ impl HeadingMagneticSpec {
             return Err(SpecError::new(path.key("min_horizontal"), "must be in (0, 1)"));
         }
         check_common(path, self.chi2_gate, self.r_inflation)?;
+        check_consider_gain(path, self.consider_gain)?;
         Ok(HeadingMagnetic {
             consider: consider_mask(layout, path, &self.consider)?,
             attitude: require_attitude(layout, path)?,
@@ -393,6 +400,10 @@ impl MeasurementModel<Epoch> for HeadingMagnetic {
 
     fn consider_mask(&self) -> u64 {
         self.consider
+    }
+
+    fn consider_gain(&self) -> f64 {
+        self.spec.consider_gain
     }
 
     fn dim(&self) -> usize {

@@ -17,23 +17,40 @@
 //!
 //! σ_d is a noise *density*, so the correction's time constant does not change with the
 //! sample rate or the update interval. f̄_b carries no accelerometer-bias columns (b̂_a enters
-//! f̄_b through the filter; it is not made observable by this update). I is propagated with the
-//! bias-corrected gyro, so f̄_b's error is correlated with the gyro-bias estimate: name the
-//! bias block in `consider` to keep this update from fitting it (Schmidt–Kalman).
+//! f̄_b through the filter; it is not made observable by this update).
+//!
+//! **The gyro bias.** I is propagated with the bias-corrected gyro, so a bias error δb turns I
+//! by ψ̇ = R_Ib δb (R_Ib = h2(q_I_b)), and the low-pass compares readings taken in differently
+//! turned frames. With Φ(t) = ∫ R_Ib dt and M = Φ − LP(Φ) (LP the same filter, on Φ's columns):
+//!
+//! ```text
+//! f̄_b = g_b + R_Ibᵀ [ḡ_I]× M δb,    H_gyro_bias = −h2(q̂) R_Ibᵀ [ḡ_I]× M   (ḡ_I = LP output)
+//! ```
+//!
+//! so the update sees the bias through the rotations of the last τ (what VQF's motion bias
+//! estimation uses, §III-E). When the bias estimate changes by Δb, the stored history is
+//! re-expressed as if integrated with the new estimate (x ↦ x + [ḡ_I]× Φ̃ Δb on the filter's
+//! linear state, Φ̃ = Φ − Φ(t)); without it the same bias error would be seen again at every
+//! update. `gyro_bias_jacobian = false` drops both (the earlier model, which then needs the
+//! bias block in `consider`).
 
 use magyq_ekf::{MatWriter, MeasurementModel, ModelError, StateLayout};
-use magyq_geometry::{Quat, h2, identity, quat_mul};
+use magyq_geometry::{Quat, h2, identity, quat_mul, skew};
 use magyq_sensors::Epoch;
 use magyq_spec::{KeyPath, SpecError, non_negative, positive};
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, SVector, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::common::{
-    AttitudeSlot, EpochSequence, blocks, check_common, consider_mask_and_heading, optional_vector,
-    require_attitude, vec3_at,
+    AttitudeSlot, EpochSequence, blocks, check_common, check_consider_gain,
+    consider_mask_and_heading, optional_vector, require_attitude, vec3_at,
 };
-use crate::lowpass::Lowpass3;
+use crate::lowpass::Lowpass;
 use crate::spec::{BoxedMeasurement, MeasurementModelSpec};
+use crate::zero_rate::GYRO_BIAS_BLOCK;
+
+/// Φ is re-based at the latest when an entry reaches this, s (bounds its rounding).
+const PHI_REBASE_S: f64 = 100.0;
 
 /// Spec of `kind = "inertial_gravity"`.
 ///
@@ -66,6 +83,14 @@ pub struct InertialGravitySpec {
     /// heading; through P's correlations an EKF gravity update would). Default none.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub consider: Vec<String>,
+    /// Fraction of their optimal correction the `consider` blocks receive (0: none, the
+    /// Schmidt–Kalman update; between 0 and 1 a partial update, Brink 2017): e.g. a bias
+    /// learned slowly from a tilt update whose errors are correlated over τ. Default 0.
+    pub consider_gain: f64,
+    /// Model the low-pass's dependence on the gyro-bias estimate (H_gyro_bias above, and the
+    /// history re-expressed when the estimate changes). Default true; without a `gyro_bias`
+    /// block there is nothing to model.
+    pub gyro_bias_jacobian: bool,
 }
 
 impl Default for InertialGravitySpec {
@@ -79,6 +104,8 @@ impl Default for InertialGravitySpec {
             chi2_gate: None,
             r_inflation: 1.0,
             consider: Vec::new(),
+            consider_gain: 0.0,
+            gyro_bias_jacobian: true,
         }
     }
 }
@@ -96,14 +123,22 @@ impl InertialGravitySpec {
         non_negative(path, "warmup_s", self.warmup_s)?;
         non_negative(path, "max_norm_deviation_m_s2", self.max_norm_deviation_m_s2)?;
         check_common(path, self.chi2_gate, self.r_inflation)?;
+        check_consider_gain(path, self.consider_gain)?;
         let consider = consider_mask_and_heading(layout, path, &self.consider)?;
         Ok(InertialGravity {
             consider: consider.0,
             consider_heading: consider.1,
             attitude: require_attitude(layout, path)?,
             accel_bias: optional_vector(layout, path, blocks::ACCEL_BIAS, 3)?.map(|(xo, _)| xo),
+            gyro_bias: if self.gyro_bias_jacobian {
+                optional_vector(layout, path, GYRO_BIAS_BLOCK, 3)?
+            } else {
+                None
+            },
             spec: self.clone(),
-            lowpass: Lowpass3::new(self.tau_s),
+            lowpass: Lowpass::new(self.tau_s),
+            phi_now: Matrix3::zeros(),
+            last_gyro_bias: None,
             q_i_from_body: identity(),
             sequence: EpochSequence::default(),
             since_start_s: 0.0,
@@ -128,8 +163,15 @@ pub struct InertialGravity {
     consider_heading: bool,
     attitude: AttitudeSlot,
     accel_bias: Option<usize>,
+    /// (x_offset, dx_offset) of the gyro bias, when its Jacobian is modelled.
+    gyro_bias: Option<(usize, usize)>,
     spec: InertialGravitySpec,
-    lowpass: Lowpass3,
+    /// Channels 0..3: the specific force in I; 3..12: the columns of Φ (the same filter).
+    lowpass: Lowpass<12>,
+    /// Φ(t) − Φ(t_rebase), s: the integral of R_Ib since the last re-basing.
+    phi_now: Matrix3<f64>,
+    /// The gyro-bias estimate the history was integrated with.
+    last_gyro_bias: Option<Vector3<f64>>,
     q_i_from_body: Quat,
     sequence: EpochSequence,
     since_start_s: f64,
@@ -142,17 +184,68 @@ pub struct InertialGravity {
 impl InertialGravity {
     /// The low-passed specific force in the body frame f̄_b, once the filter has an input.
     pub fn filtered_body(&self) -> Option<Vector3<f64>> {
-        self.lowpass.value().map(|a_i| h2(&self.q_i_from_body).transpose() * a_i)
+        self.filtered_strapdown().map(|a_i| h2(&self.q_i_from_body).transpose() * a_i)
+    }
+
+    /// The low-passed specific force in the strapdown frame ḡ_I.
+    fn filtered_strapdown(&self) -> Option<Vector3<f64>> {
+        self.lowpass.value().map(|v| v.fixed_rows::<3>(0).into_owned())
+    }
+
+    /// M = Φ − LP(Φ), s (3 × 3, strapdown frame): the low-pass's lag of the integrated
+    /// rotation, through which a gyro-bias error shows in f̄_b.
+    pub fn bias_lag(&self) -> Option<Matrix3<f64>> {
+        let v = self.lowpass.value()?;
+        Some(self.phi_now - Matrix3::from_iterator(v.fixed_rows::<9>(3).iter().copied()))
+    }
+
+    /// ∂f̄_b/∂δb = R_Ibᵀ [ḡ_I]× M (3 × 3), when the filter has an output.
+    pub fn bias_sensitivity(&self) -> Option<Matrix3<f64>> {
+        let g_i = self.filtered_strapdown()?;
+        Some(h2(&self.q_i_from_body).transpose() * skew(&g_i) * self.bias_lag()?)
+    }
+
+    /// The history re-expressed as if integrated with a bias estimate larger by `db`: Φ
+    /// re-based to 0 at now, then x ↦ x + [ḡ_I]× Φ̃ db on the filter's state.
+    fn rebase_for_bias_change(&mut self, db: &Vector3<f64>) {
+        let Some(g_i) = self.filtered_strapdown() else {
+            return;
+        };
+        let mut c = SVector::<f64, 12>::zeros();
+        c.fixed_rows_mut::<9>(3).copy_from_slice(self.phi_now.as_slice());
+        self.lowpass.shift_history(&(-c));
+        self.phi_now = Matrix3::zeros();
+        let g_x = skew(&g_i);
+        self.lowpass.map_history(|v| {
+            let phi = Matrix3::from_iterator(v.fixed_rows::<9>(3).iter().copied());
+            let mut out = *v;
+            let a = v.fixed_rows::<3>(0) + g_x * (phi * db);
+            out.fixed_rows_mut::<3>(0).copy_from(&a);
+            out
+        });
     }
 
     /// Advances the strapdown frame and the filter by one epoch; restarts both when an epoch
     /// was skipped or the propagation gave no increment.
     fn advance(&mut self, ctx: &Epoch, x: &[f64]) {
         let consecutive = self.sequence.follows(ctx.index);
+        let b_g = self.gyro_bias.map(|(xo, _)| vec3_at(x, xo));
         match (consecutive, ctx.increment) {
             (true, Some(dq)) => {
+                if let (Some(b), Some(b_prev)) = (b_g, self.last_gyro_bias) {
+                    let db = b - b_prev;
+                    if db != Vector3::zeros() && db.iter().all(|v| v.is_finite()) {
+                        self.rebase_for_bias_change(&db);
+                    }
+                }
                 let q = quat_mul(&self.q_i_from_body, &dq);
                 self.q_i_from_body = q / q.norm();
+                if self.gyro_bias.is_some() {
+                    self.phi_now += h2(&self.q_i_from_body) * ctx.dt_s;
+                    if self.phi_now.amax() > PHI_REBASE_S {
+                        self.rebase_for_bias_change(&Vector3::zeros());
+                    }
+                }
                 self.since_start_s += ctx.dt_s;
                 self.since_update_s += ctx.dt_s;
                 self.since_reading_s += ctx.dt_s;
@@ -161,16 +254,21 @@ impl InertialGravity {
                 // I starts at the estimate, so f̄ in I is close to the nav-frame gravity
                 self.q_i_from_body = self.attitude.quat(x);
                 self.lowpass.reset();
+                self.phi_now = Matrix3::zeros();
                 self.since_start_s = 0.0;
                 self.since_update_s = 0.0;
                 self.since_reading_s = 0.0;
             }
         }
+        self.last_gyro_bias = b_g;
         if let Some(y_a) = ctx.sample.acc_b {
             let b_a = self.accel_bias.map_or_else(Vector3::zeros, |xo| vec3_at(x, xo));
             let a_i = h2(&self.q_i_from_body) * (y_a - b_a);
-            if a_i.iter().all(|v| v.is_finite()) {
-                self.lowpass.push(&a_i, self.since_reading_s);
+            if a_i.iter().all(|v| v.is_finite()) && self.phi_now.iter().all(|v| v.is_finite()) {
+                let mut v = SVector::<f64, 12>::zeros();
+                v.fixed_rows_mut::<3>(0).copy_from(&a_i);
+                v.fixed_rows_mut::<9>(3).copy_from_slice(self.phi_now.as_slice());
+                self.lowpass.push(&v, self.since_reading_s);
                 self.since_reading_s = 0.0;
             }
         }
@@ -189,6 +287,10 @@ impl MeasurementModel<Epoch> for InertialGravity {
 
     fn consider_mask(&self) -> u64 {
         self.consider
+    }
+
+    fn consider_gain(&self) -> f64 {
+        self.spec.consider_gain
     }
 
     fn has_consider_direction(&self) -> bool {
@@ -248,6 +350,10 @@ impl MeasurementModel<Epoch> for InertialGravity {
         let residual = g_ref * (norm / g_norm) - h2(&q) * f_b;
         y.copy_from_slice(residual.as_slice());
         self.attitude.write_jacobian(h, 0, x, &q, &f_b);
+        if let (Some((_, dx)), Some(s_b)) = (self.gyro_bias, self.bias_sensitivity()) {
+            // h(x) = h2(q)(f̄_b − ∂f̄_b/∂δb · δb): the bias columns
+            h.set_block(0, dx, &(-(h2(&q) * s_b)));
+        }
         let sd = self.spec.sigma_density_m_s2_sqrt_s;
         r.set_diagonal_block(0, &[sd * sd / dt_u * self.spec.r_inflation; 3]);
         Ok(true)

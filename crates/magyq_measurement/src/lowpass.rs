@@ -1,4 +1,4 @@
-//! Second-order Butterworth low-pass filter on 3-vectors, for varying sample intervals.
+//! Second-order Butterworth low-pass filter on N-vectors, for varying sample intervals.
 //!
 //! Cut-off f_c = √2 / (2π τ) (Laidig & Seel 2023, VQF §III: the filter's step response then
 //! settles over about τ), i.e. ω_c = √2/τ and damping ζ = 1/√2:
@@ -22,7 +22,7 @@
 //! at steady state on that mean (as VQF initialises its filters), so one unrepresentative first
 //! reading does not linger for several τ.
 
-use nalgebra::Vector3;
+use nalgebra::SVector;
 
 /// The transition Φ(Δt) of the filter's error state (p − u, ṗ).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -40,30 +40,33 @@ impl Transition {
     }
 }
 
-/// Butterworth low-pass of time constant τ on a 3-vector signal.
+/// The filter on 3-vectors.
+pub type Lowpass3 = Lowpass<3>;
+
+/// Butterworth low-pass of time constant τ on an N-vector signal.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Lowpass3 {
+pub struct Lowpass<const N: usize> {
     tau_s: f64,
     transition: Option<Transition>,
     /// Output p and its rate ṗ (per second).
-    p: Vector3<f64>,
-    v: Vector3<f64>,
+    p: SVector<f64, N>,
+    v: SVector<f64, N>,
     /// The previous input.
-    x_prev: Vector3<f64>,
-    out: Option<Vector3<f64>>,
+    x_prev: SVector<f64, N>,
+    out: Option<SVector<f64, N>>,
     /// Running sum, count and time of the warm-up mean; None once the filter runs.
-    warmup: Option<(Vector3<f64>, u32, f64)>,
+    warmup: Option<(SVector<f64, N>, u32, f64)>,
 }
 
-impl Lowpass3 {
+impl<const N: usize> Lowpass<N> {
     /// A filter of time constant `tau_s` (> 0), empty until the first input.
     pub fn new(tau_s: f64) -> Self {
         Self {
             tau_s,
             transition: None,
-            p: Vector3::zeros(),
-            v: Vector3::zeros(),
-            x_prev: Vector3::zeros(),
+            p: SVector::<f64, N>::zeros(),
+            v: SVector::<f64, N>::zeros(),
+            x_prev: SVector::<f64, N>::zeros(),
             out: None,
             warmup: None,
         }
@@ -80,13 +83,13 @@ impl Lowpass3 {
     }
 
     /// The last output, if any input was given.
-    pub fn value(&self) -> Option<Vector3<f64>> {
+    pub fn value(&self) -> Option<SVector<f64, N>> {
         self.out
     }
 
     /// Filters one input `x` that follows the previous one after `dt_s` (> 0); the first input
     /// (or any after a non-positive `dt_s`) restarts the warm-up mean at `x`.
-    pub fn push(&mut self, x: &Vector3<f64>, dt_s: f64) -> Vector3<f64> {
+    pub fn push(&mut self, x: &SVector<f64, N>, dt_s: f64) -> SVector<f64, N> {
         if self.out.is_none() || !(dt_s > 0.0 && dt_s.is_finite()) {
             self.warmup = Some((*x, 1, 0.0));
             self.out = Some(*x);
@@ -100,7 +103,7 @@ impl Lowpass3 {
             let mean = *sum / f64::from(*n);
             if *t >= self.tau_s {
                 // the filter starts at steady state on the mean
-                (self.p, self.v, self.x_prev) = (mean, Vector3::zeros(), mean);
+                (self.p, self.v, self.x_prev) = (mean, SVector::<f64, N>::zeros(), mean);
                 self.warmup = None;
             }
             self.out = Some(mean);
@@ -125,11 +128,73 @@ impl Lowpass3 {
         self.out = Some(self.p);
         self.p
     }
+
+    /// Adds `c` to every past input: the output moves by `c` (unit DC gain) and the filter
+    /// continues as if the whole history had been offset.
+    pub fn shift_history(&mut self, c: &SVector<f64, N>) {
+        if let Some(out) = self.out.as_mut() {
+            *out += c;
+            self.p += c;
+            self.x_prev += c;
+            if let Some((sum, n, _)) = self.warmup.as_mut() {
+                *sum += c * f64::from(*n);
+            }
+        }
+    }
+
+    /// Replaces every past input x by f(x) for a *linear* map f: the filter is linear, so
+    /// its state (output, rate, previous input, warm-up sum) maps the same way.
+    pub fn map_history(&mut self, f: impl Fn(&SVector<f64, N>) -> SVector<f64, N>) {
+        if let Some(out) = self.out.as_mut() {
+            *out = f(out);
+            self.p = f(&self.p);
+            self.v = f(&self.v);
+            self.x_prev = f(&self.x_prev);
+            if let Some((sum, _, _)) = self.warmup.as_mut() {
+                *sum = f(sum);
+            }
+        }
+    }
 }
 
 #[cfg(test)]
 mod tests {
+    use nalgebra::{Matrix3, Vector3};
+
     use super::*;
+
+    /// A history changed after the fact (shift or linear map) continues exactly as the
+    /// filter fed the changed history from the start, in the warm-up and after it.
+    #[test]
+    fn shifted_and_mapped_histories_continue_as_if_fed_from_the_start() {
+        let m = Matrix3::new(0.9, -0.2, 0.1, 0.3, 1.1, 0.0, -0.4, 0.05, 0.8);
+        let c = Vector3::new(0.3, -1.0, 2.0);
+        let input = |k: usize| {
+            let t = k as f64 * 0.01;
+            Vector3::new(t.sin(), (2.0 * t).cos(), 9.8 + 0.1 * (5.0 * t).sin())
+        };
+        for change_at in [10_usize, 400] {
+            let (mut fed_shift, mut fed_map) = (Lowpass3::new(1.0), Lowpass3::new(1.0));
+            let (mut late_shift, mut late_map) = (Lowpass3::new(1.0), Lowpass3::new(1.0));
+            for k in 0..change_at {
+                let dt = if k % 3 == 0 { 0.004 } else { 0.01 };
+                fed_shift.push(&(input(k) + c), dt);
+                fed_map.push(&(m * input(k)), dt);
+                late_shift.push(&input(k), dt);
+                late_map.push(&input(k), dt);
+            }
+            late_shift.shift_history(&c);
+            late_map.map_history(|x| m * x);
+            for k in change_at..change_at + 500 {
+                let a = fed_shift.push(&input(k), 0.01);
+                let b = late_shift.push(&input(k), 0.01);
+                assert!((a - b).norm() < 1e-12, "shift at {change_at}, step {k}: {a} vs {b}");
+                let a = fed_map.push(&input(k), 0.01);
+                let b = late_map.push(&input(k), 0.01);
+                assert!((a - b).norm() < 1e-12, "map at {change_at}, step {k}: {a} vs {b}");
+            }
+        }
+    }
 
     #[test]
     fn dc_gain_is_one_and_first_input_is_steady() {

@@ -233,7 +233,8 @@ proptest! {
     /// inertial_gravity: H from `measure()` is −∂y/∂δx by central differences of the model's own
     /// residual at x̂ ⊕ δx, with f̄_b (known: identity increments and a constant reading give
     /// f̄_b = y_a) held fixed, and equals ∂(h2(q) f̄_b)/∂(attitude error) with f̄_b from
-    /// `filtered_body()`; no gyro-bias columns.
+    /// `filtered_body()`; no gyro-bias columns with `gyro_bias_jacobian = false` (the bias
+    /// columns: `inertial_gravity_bias_columns_against_a_rerun_with_another_bias`).
     #[test]
     fn inertial_gravity_jacobian_against_central_differences(
         q in unit_quat(), e in angles(), y_a in vec3(12.0), b in vec3(0.01)
@@ -242,7 +243,11 @@ proptest! {
         for p in PARAMS {
             let (l, s) = (layout(p), slot(p));
             let x = state_with(p, &q, &e, &b);
-            let spec = InertialGravitySpec { warmup_s: 0.0, ..Default::default() };
+            let spec = InertialGravitySpec {
+                warmup_s: 0.0,
+                gyro_bias_jacobian: false,
+                ..Default::default()
+            };
             let mut m = inertial_gravity(&spec, &l);
             for k in 0..5 {
                 capture(&mut m, &l, &x, &acc_epoch(k, Some(y_a), Some(identity())));
@@ -364,6 +369,95 @@ proptest! {
             prop_assert!((fd - h.dot(&d)).abs() < 1e-6, "{p:?}: ∂atan2/∂t = {fd}");
             let r = spec.sigma_density_rad_sqrt_s.powi(2) / DT;
             prop_assert!((c.r[(0, 0)] - r).abs() < 1e-12 * r, "{p:?}: R {}", c.r[(0, 0)]);
+        }
+    }
+}
+
+/// A body turning about all three axes at up to 1.5 rad/s; the true rate at epoch k.
+fn tumbling_rate(k: u64) -> Vector3<f64> {
+    let t = k as f64 * DT;
+    Vector3::new(1.5 * (0.7 * t).sin(), 1.0 * (1.3 * t + 0.4).cos(), 0.8 * (0.5 * t).sin() + 0.3)
+}
+
+/// Runs inertial_gravity on a tumbling body at rest in translation (readings: gravity only,
+/// exact) for `epochs` epochs, the propagation using the gyro bias estimate `b_hat(k)` (held
+/// in x; the gyro reads the true rate). Returns the model and the last epoch's capture.
+fn run_tumbling(
+    p: AttitudeParam,
+    spec: &InertialGravitySpec,
+    epochs: u64,
+    b_hat: impl Fn(u64) -> Vector3<f64>,
+) -> (InertialGravity, Option<common::Captured>, Quat) {
+    let l = layout(p);
+    let mut m = inertial_gravity(spec, &l);
+    let mut q = identity();
+    let mut last = None;
+    for k in 0..epochs {
+        if k > 0 {
+            let n = quat_mul(&q, &gyro_quaternion(&tumbling_rate(k), DT));
+            q = n / n.norm();
+        }
+        let y_a = h2(&q).transpose() * g_ned();
+        let dq = gyro_quaternion(&(tumbling_rate(k) - b_hat(k)), DT);
+        let e = euler_zyx_from_quat(&q);
+        let x = state_with(p, &q, &Vector3::new(e.roll_rad, e.pitch_rad, e.yaw_rad), &b_hat(k));
+        last = capture(&mut m, &l, &x, &acc_epoch(k, Some(y_a), Some(dq)));
+    }
+    (m, last, q)
+}
+
+/// The gyro-bias columns of inertial_gravity against a rerun: propagating with a bias estimate
+/// larger by ε (a bias error of −ε) changes f̄_b by −S ε, S = `bias_sensitivity()` (the
+/// low-pass's lag M of the integrated rotation, turned by gravity), to 2 % (the rerun is
+/// exact, S first order in a 1/128 s discretisation); and the H block is −h2(q̂) S. After 8 s
+/// (past the warm-up mean) and within the warm-up.
+#[test]
+fn inertial_gravity_bias_columns_against_a_rerun_with_another_bias() {
+    let spec = InertialGravitySpec { warmup_s: 0.0, ..Default::default() };
+    let eps = 1e-5;
+    for p in PARAMS {
+        for epochs in [8 * HZ as u64, HZ as u64] {
+            let (m0, c0, q0) = run_tumbling(p, &spec, epochs, |_| Vector3::zeros());
+            let (s_b, f0) = (m0.bias_sensitivity().unwrap(), m0.filtered_body().unwrap());
+            assert!(s_b.amax() > 0.5, "{p:?}: S = {s_b}");
+            for j in 0..3 {
+                let d = Vector3::ith(j, eps);
+                let (m1, ..) = run_tumbling(p, &spec, epochs, |_| d);
+                let got = m1.filtered_body().unwrap() - f0;
+                let want = -(s_b * d);
+                assert!(
+                    (got - want).norm() <= 0.02 * want.norm(),
+                    "{p:?} {epochs} epochs, axis {j}: Δf̄_b {got} vs −S ε {want}"
+                );
+            }
+            // H's bias block: −h2(q̂) S (q̂ = the truth here), for the Euler layout through its
+            // own attitude columns only
+            let h_b = c0.unwrap().h.columns(slot(p).columns(), 3).into_owned();
+            let want = -(h2(&q0) * s_b);
+            assert!((h_b.clone() - want).amax() <= 1e-9, "{p:?}: H bias block {h_b} vs {want}");
+            assert!(h_b.amax() > 0.5, "{p:?}: H bias block {h_b}");
+        }
+    }
+}
+
+/// When the bias estimate changes, the model re-expresses the stored history as if integrated
+/// with the new estimate: a run that switches from 0 to ε at 5 s gives f̄_b within 5 % of |S ε|
+/// of a run with ε throughout, right after the switch and 2 s later; without the re-basing
+/// the difference right after the switch is |S ε| itself.
+#[test]
+fn inertial_gravity_history_follows_a_changed_bias_estimate() {
+    let spec = InertialGravitySpec { warmup_s: 0.0, ..Default::default() };
+    let d = Vector3::new(1e-5, -2e-5, 1.5e-5);
+    let switch = 5 * HZ as u64;
+    for p in PARAMS {
+        for epochs in [switch + 1, switch + 2 * HZ as u64] {
+            let (all, ..) = run_tumbling(p, &spec, epochs, |_| d);
+            let (late, ..) =
+                run_tumbling(p, &spec, epochs, |k| if k < switch { Vector3::zeros() } else { d });
+            let (none, ..) = run_tumbling(p, &spec, epochs, |_| Vector3::zeros());
+            let s_eps = (none.bias_sensitivity().unwrap() * d).norm();
+            let diff = (late.filtered_body().unwrap() - all.filtered_body().unwrap()).norm();
+            assert!(diff <= 0.05 * s_eps, "{p:?} {epochs}: |Δ| {diff:e} vs |S ε| {s_eps:e}");
         }
     }
 }
@@ -1140,6 +1234,10 @@ fn bad_values_fail_at_their_key() {
     for v in ["0.0", "1.0", "-0.1", "1.5", "nan"] {
         cases.push(("heading_magnetic", "min_horizontal", v));
     }
+    for v in ["-0.1", "1.5", "nan"] {
+        cases.push(("inertial_gravity", "consider_gain", v));
+        cases.push(("heading_magnetic", "consider_gain", v));
+    }
     for (kind, key, v) in cases {
         let text = format!("kind = \"{kind}\"\n{key} = {v}");
         let e = build_err(&text, &l);
@@ -1150,6 +1248,15 @@ fn bad_values_fail_at_their_key() {
         let text = format!("kind = \"heading_magnetic\"\nmin_horizontal = {v}");
         let spec: Box<dyn MeasurementModelSpec> = toml::from_str(&text).unwrap();
         assert!(spec.build(&root(), &l).is_ok(), "{text}");
+    }
+    for kind in ["inertial_gravity", "heading_magnetic"] {
+        for v in ["0.0", "0.1", "1.0"] {
+            let text =
+                format!("kind = \"{kind}\"\nconsider = [\"gyro_bias\"]\nconsider_gain = {v}");
+            let spec: Box<dyn MeasurementModelSpec> = toml::from_str(&text).unwrap();
+            let m = spec.build(&root(), &l).unwrap();
+            assert_eq!(m.consider_gain(), v.parse::<f64>().unwrap(), "{text}");
+        }
     }
 }
 
