@@ -22,6 +22,9 @@ pub enum Stream {
     Analysis = 6,
 }
 
+/// Offset of the [`Normal::secondary`] streams (beyond every [`Stream`]).
+const SECONDARY_STREAMS: u64 = 1 << 32;
+
 /// A seeded normal-deviate generator on one stream.
 #[derive(Debug, Clone)]
 pub struct Normal {
@@ -33,6 +36,14 @@ impl Normal {
     pub fn new(seed: u64, stream: Stream) -> Self {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(stream as u64);
+        Self { rng }
+    }
+
+    /// A second generator of `stream` under `seed`, independent of [`Self::new`]'s (for the
+    /// bias-instability bank: its own draws leave the stream's other realisations unchanged).
+    pub fn secondary(seed: u64, stream: Stream) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(SECONDARY_STREAMS + stream as u64);
         Self { rng }
     }
 

@@ -2,7 +2,7 @@
 
 use nalgebra::Vector3;
 
-use super::spec::ErrorModel;
+use super::spec::{ErrorModel, FLICKER_BANK_TAUS};
 use crate::rng::{Normal, Stream};
 
 /// One discretised first-order Gauss–Markov process per axis:
@@ -29,8 +29,9 @@ impl GaussMarkov {
     }
 }
 
-/// Error generator of one three-axis sensor: constant + random walk + two Gauss–Markov
-/// processes + white noise, drawn from its own random stream.
+/// Error generator of one three-axis sensor: constant + random walk + bias instability (a bank
+/// of four Gauss–Markov processes) + a Gauss–Markov bias + white noise, drawn from its own
+/// random stream (the bank's last three processes from a stream of their own).
 ///
 /// Every sample draws the same number of deviates whatever the parameters, so switching one
 /// term off leaves the realisation of the others unchanged.
@@ -41,7 +42,8 @@ pub struct SensorErrors {
     white_sd: [f64; 3],
     walk_sd: [f64; 3],
     walk: [f64; 3],
-    instability: GaussMarkov,
+    instability: [GaussMarkov; 4],
+    flicker_rng: Normal,
     markov: GaussMarkov,
 }
 
@@ -52,12 +54,12 @@ impl SensorErrors {
         let mut rng = Normal::new(seed, stream);
         let constant =
             std::array::from_fn(|i| model.bias[i] + model.turn_on_bias_std[i] * rng.normal());
-        let instability = GaussMarkov::new(
-            model.bias_instability_std,
-            model.bias_instability_tau_s,
-            dt,
-            &mut rng,
-        );
+        let mut flicker_rng = Normal::secondary(seed, stream);
+        let instability = std::array::from_fn(|j| {
+            let tau = model.bias_instability_tau_s.map(|t| t * FLICKER_BANK_TAUS[j]);
+            let r = if j == 0 { &mut rng } else { &mut flicker_rng };
+            GaussMarkov::new(model.bias_instability_std, tau, dt, r)
+        });
         let markov =
             GaussMarkov::new(model.gauss_markov_std, model.gauss_markov_tau_s, dt, &mut rng);
         Self {
@@ -67,6 +69,7 @@ impl SensorErrors {
             walk_sd: model.random_walk_density.map(|k| k * dt.sqrt()),
             walk: [0.0; 3],
             instability,
+            flicker_rng,
             markov,
         }
     }
@@ -74,7 +77,8 @@ impl SensorErrors {
     /// The slowly varying bias at the current sample (everything but the white noise).
     pub fn bias(&self) -> Vector3<f64> {
         Vector3::from_fn(|i, _| {
-            self.constant[i] + self.walk[i] + self.instability.x[i] + self.markov.x[i]
+            let flicker: f64 = self.instability.iter().map(|g| g.x[i]).sum();
+            self.constant[i] + self.walk[i] + flicker + self.markov.x[i]
         })
     }
 
@@ -85,7 +89,11 @@ impl SensorErrors {
         for i in 0..3 {
             self.walk[i] += self.walk_sd[i] * self.rng.normal();
         }
-        self.instability.advance(&mut self.rng);
+        let (first, rest) = self.instability.split_at_mut(1);
+        first[0].advance(&mut self.rng);
+        for g in rest {
+            g.advance(&mut self.flicker_rng);
+        }
         self.markov.advance(&mut self.rng);
         bias + white
     }

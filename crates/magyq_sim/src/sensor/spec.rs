@@ -18,8 +18,8 @@ use crate::error::{SimError, parse_toml, read_text};
 /// unit = "deg/s"
 /// white_noise_density = [0.00413, 0.00445, 0.00442]   # N: unit/√Hz (ARW); σ per sample = N·√rate
 /// random_walk_density = [0.00158, 0.00142, 0.00157]   # K: unit/√s (rate random walk, Eq 15)
-/// bias_instability = [0.00117, 0.00121, 0.00105]      # B: Allan floor, unit
-/// bias_instability_tau_s = [100.0, 100.0, 100.0]      # correlation time of the process giving B
+/// bias_instability = [0.00117, 0.00121, 0.00105]      # B: Allan floor 0.664·B, unit
+/// bias_instability_tau_s = [100.0, 100.0, 100.0]      # centre of the floor's τ range, s
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -31,11 +31,13 @@ pub struct ErrorModelSpec {
     /// Random-walk density K of the bias (Eq 15, rate random walk), unit/√s: the bias moves by
     /// N(0, K²·Ts) per sample. Default 0.
     pub random_walk_density: [f64; 3],
-    /// Bias instability B, unit: the Allan-deviation floor. Simulated as a first-order
-    /// Gauss–Markov process of correlation time `bias_instability_tau_s` whose Allan deviation
-    /// peaks at B (σ_GM = B / 0.6174, peak at τ = 1.89·T). Default 0.
+    /// Bias instability B, unit (IEEE Std 952): flicker noise, whose Allan deviation is flat at
+    /// B·√(2 ln 2/π) ≈ 0.664 B. Simulated as a bank of four first-order Gauss–Markov processes
+    /// of equal std, correlation times T·10^(−1.5, −0.5, 0.5, 1.5) with T =
+    /// `bias_instability_tau_s`: their Allan deviations add to a floor flat within ±4 % from
+    /// about 0.2 T to 30 T, scaled to 0.664 B ([`flicker_bank`]). Default 0.
     pub bias_instability: [f64; 3],
-    /// Correlation time of the bias-instability process, s. Default 100.
+    /// Centre T of the bias instability's flat τ range, s. Default 100.
     pub bias_instability_tau_s: [f64; 3],
     /// Std σ of a first-order Gauss–Markov bias (Eq 13, "correlated noise" of Table 1), unit.
     /// Stationary from the start. Default 0.
@@ -71,9 +73,10 @@ pub struct ErrorModel {
     pub white_noise_density: [f64; 3],
     /// Random-walk density, SI/√s.
     pub random_walk_density: [f64; 3],
-    /// Bias-instability Gauss–Markov std (already divided by 0.6174), SI.
+    /// Std of each Gauss–Markov process of the bias-instability bank, SI
+    /// ([`flicker_bank`]).
     pub bias_instability_std: [f64; 3],
-    /// Its correlation time, s.
+    /// Centre T of the bank's correlation times, s.
     pub bias_instability_tau_s: [f64; 3],
     /// Gauss–Markov std, SI.
     pub gauss_markov_std: [f64; 3],
@@ -88,6 +91,34 @@ pub struct ErrorModel {
 /// Peak of the Allan deviation of a first-order Gauss–Markov process, in units of its std
 /// (reached at τ = 1.8926·T).
 pub const GAUSS_MARKOV_ALLAN_PEAK: f64 = 0.617_364;
+
+/// √(2 ln 2 / π): the Allan-deviation floor of flicker noise in units of the bias instability B.
+pub const FLICKER_FLOOR: f64 = 0.664_282_089_025_647_6;
+
+/// Correlation times of the bias-instability bank in units of its centre T.
+pub const FLICKER_BANK_TAUS: [f64; 4] = [
+    0.031_622_776_601_683_79,
+    0.316_227_766_016_837_94,
+    3.162_277_660_168_379,
+    31.622_776_601_683_79,
+];
+
+/// Allan variance of a first-order Gauss–Markov process of unit std and correlation time `t_s`
+/// at averaging time `tau_s`: (2T/τ)[1 − (T/2τ)(3 − 4e^(−τ/T) + e^(−2τ/T))].
+pub fn gauss_markov_allan_variance(t_s: f64, tau_s: f64) -> f64 {
+    let r = t_s / tau_s;
+    let x = tau_s / t_s;
+    2.0 * r * (1.0 - 0.5 * r * (3.0 - 4.0 * (-x).exp() + (-2.0 * x).exp()))
+}
+
+/// The std of each process of the bias-instability bank for instability `b`, so that the
+/// bank's Allan deviation at its centre τ = T is 0.664·b (flat around it, see
+/// [`ErrorModelSpec::bias_instability`]).
+pub fn flicker_bank(b: f64) -> f64 {
+    let at_centre: f64 =
+        FLICKER_BANK_TAUS.iter().map(|&t| gauss_markov_allan_variance(t, 1.0)).sum();
+    b * FLICKER_FLOOR / at_centre.sqrt()
+}
 
 impl ErrorModelSpec {
     /// Checks the values and converts them to SI; `quantity` is what the sensor measures.
@@ -112,7 +143,7 @@ impl ErrorModelSpec {
         Ok(ErrorModel {
             white_noise_density: si(&self.white_noise_density),
             random_walk_density: si(&self.random_walk_density),
-            bias_instability_std: self.bias_instability.map(|b| b * k / GAUSS_MARKOV_ALLAN_PEAK),
+            bias_instability_std: self.bias_instability.map(|b| flicker_bank(b * k)),
             bias_instability_tau_s: self.bias_instability_tau_s,
             gauss_markov_std: si(&self.gauss_markov_std),
             gauss_markov_tau_s: self.gauss_markov_tau_s,
