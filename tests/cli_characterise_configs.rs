@@ -132,7 +132,7 @@ fn last_value(path: &Path, name: &str) -> f64 {
     let mut lines = text.lines().filter(|l| !l.starts_with('#'));
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let i = header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no {name}"));
-    lines.last().unwrap().split(',').nth(i).unwrap().parse().unwrap()
+    lines.next_back().unwrap().split(',').nth(i).unwrap().parse().unwrap()
 }
 
 #[test]
