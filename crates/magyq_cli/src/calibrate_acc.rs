@@ -86,14 +86,8 @@ pub(crate) fn run(args: &CalibrateAccArgs) -> Result<(), CliError> {
         fit: &fit,
         segments: &segments,
     };
-    let json = crate::json_out::to_text(&report)?;
-    crate::json_out::stage_or_hold(&mut outputs, args.json.as_deref(), &json)?;
-    outputs.commit()?;
-    if to_stdout {
-        return crate::json_out::print_if_stdout(args.json.as_deref(), &json);
-    }
-    if let Some(n) = note {
-        println!("{n}");
+    if calibrate_input::publish(outputs, args.json.as_deref(), &report, note)? {
+        return Ok(());
     }
     let (o, s) = (fit.offset_m_s2, fit.scale);
     println!(

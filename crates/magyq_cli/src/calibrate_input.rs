@@ -5,7 +5,9 @@
 use std::path::Path;
 
 use magyq_io::{Calibration, InputSpec, RecordSource};
+use serde::Serialize;
 
+use crate::outputs::Outputs;
 use crate::{CliError, InputMapArgs};
 
 /// The sensor whose calibration is being fitted.
@@ -49,4 +51,26 @@ pub(crate) fn open(
     let source = magyq_io::open_input_with(input, &spec)
         .map_err(|e| CliError::run(anyhow::anyhow!("{e}")))?;
     Ok((source, note))
+}
+
+/// Publishes the JSON `report` (to `--json FILE`, or to stdout for `--json -`) with the other
+/// declared outputs, then prints `note`. True when the report went to stdout: the TOML table is
+/// then not printed.
+pub(crate) fn publish<T: Serialize>(
+    mut outputs: Outputs,
+    json: Option<&Path>,
+    report: &T,
+    note: Option<String>,
+) -> Result<bool, CliError> {
+    let text = crate::json_out::to_text(report)?;
+    crate::json_out::stage_or_hold(&mut outputs, json, &text)?;
+    outputs.commit()?;
+    if crate::json_out::is_stdout(json) {
+        crate::json_out::print_if_stdout(json, &text)?;
+        return Ok(true);
+    }
+    if let Some(n) = note {
+        println!("{n}");
+    }
+    Ok(false)
 }

@@ -71,14 +71,8 @@ pub(crate) fn run(args: &CalibrateMagArgs) -> Result<(), CliError> {
     }
     let report =
         Report { input: args.input.display().to_string(), method: ellipsoid::METHOD, fit: &fit };
-    let json = crate::json_out::to_text(&report)?;
-    crate::json_out::stage_or_hold(&mut outputs, args.json.as_deref(), &json)?;
-    outputs.commit()?;
-    if to_stdout {
-        return crate::json_out::print_if_stdout(args.json.as_deref(), &json);
-    }
-    if let Some(n) = note {
-        println!("{n}");
+    if calibrate_input::publish(outputs, args.json.as_deref(), &report, note)? {
+        return Ok(());
     }
     if fit.field_norm_source == FieldNormSource::Given
         && (fit.mean_radius_ut / fit.field_norm_ut - 1.0).abs() > 0.2
