@@ -14,7 +14,8 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use magyq::filters::{Filter, FilterConfig};
+use magyq::eval::FilterConfig;
+use magyq::filters::Filter;
 use magyq::sensors::ImuSample;
 
 /// First timed sample: 52.5 s into the trial, inside its movement phase (samples 9656–45662),

@@ -18,7 +18,8 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use magyq::filters::{Filter, FilterConfig};
+use magyq::eval::FilterConfig;
+use magyq::filters::Filter;
 use magyq::sensors::ImuSample;
 
 /// Timed samples per rebuilt filter.

@@ -16,8 +16,8 @@ use std::process::ExitCode;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use magyq::eval::FilterConfig;
 use magyq::eval::{BroadScore, run_filter};
-use magyq::filters::FilterConfig;
 use magyq::io::Record;
 
 /// Largest accepted |ours − published| per trial and metric, degrees.

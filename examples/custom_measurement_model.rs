@@ -106,7 +106,7 @@ pub fn run_on(
     input: &std::path::Path,
 ) -> Result<magyq::eval::RunReport, Box<dyn std::error::Error>> {
     magyq::link_all_parts();
-    let cfg = magyq::filters::FilterConfig::from_toml_str(CONFIG, "CONFIG")?;
+    let cfg = magyq::eval::FilterConfig::from_toml_str(CONFIG, "CONFIG")?;
     let mut filter = cfg.build()?;
     let source = magyq::io::open_input(input)?;
     Ok(magyq::eval::run_filter(filter.as_mut(), source, |_, _, _| Ok(()))?)

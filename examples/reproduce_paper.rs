@@ -320,7 +320,7 @@ fn walk_1500m() {
     let mut series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
     for path in &files {
         let name = path.file_stem().unwrap().to_string_lossy().into_owned();
-        let mut f = match magyq::filters::FilterConfig::load_and_build(path) {
+        let mut f = match magyq::eval::FilterConfig::load_and_build(path) {
             Ok((_, f)) => f,
             Err(e) => {
                 println!("{name:>24}: does not build: {e}");

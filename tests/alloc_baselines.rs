@@ -10,7 +10,7 @@ use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use common::sim::{Motion, Sim};
-use magyq::filters::FilterConfig;
+use magyq::eval::FilterConfig;
 use magyq::sensors::ImuSample;
 
 struct CountingAlloc;

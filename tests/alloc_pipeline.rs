@@ -11,7 +11,8 @@ use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use common::sim::Sim;
-use magyq::filters::{Filter, FilterConfig};
+use magyq::eval::FilterConfig;
+use magyq::filters::Filter;
 use magyq::sensors::ImuSample;
 
 struct Counting;

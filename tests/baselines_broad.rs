@@ -6,7 +6,8 @@ mod common;
 
 use common::sim::{Motion, Sim};
 use common::{BROAD_FIXTURES, score_config_on_fixture};
-use magyq::filters::{Filter, FilterConfig};
+use magyq::eval::FilterConfig;
+use magyq::filters::Filter;
 use magyq::geometry::{Quat, angle_between, convert_q_nav_from_body, euler_zyx_from_quat};
 
 /// Upper bounds on the total RMSE per fixture (01, 15, 29, 33), degrees. Measured (release and

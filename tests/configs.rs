@@ -3,7 +3,8 @@
 
 use std::path::PathBuf;
 
-use magyq::filters::{ConfigError, FilterConfig};
+use magyq::eval::FilterConfig;
+use magyq::filters::ConfigError;
 
 fn configs_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("configs")

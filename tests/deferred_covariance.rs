@@ -5,8 +5,8 @@
 
 mod common;
 
+use magyq::eval::FilterConfig;
 use magyq::eval::run_filter;
-use magyq::filters::FilterConfig;
 use magyq::geometry::{Quat, angle_between};
 
 fn estimates(toml: &str, trial: &str) -> Vec<Option<Quat>> {

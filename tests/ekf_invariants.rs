@@ -12,7 +12,8 @@
 use std::path::PathBuf;
 
 use magyq::ekf::{BlockKind, Ekf};
-use magyq::filters::{Estimate, Filter, FilterConfig};
+use magyq::eval::FilterConfig;
+use magyq::filters::{Estimate, Filter};
 use magyq::sensors::ImuSample;
 use nalgebra::{UnitQuaternion, Vector3};
 use proptest::prelude::*;

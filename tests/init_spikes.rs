@@ -5,7 +5,8 @@
 
 mod common;
 
-use magyq::filters::{Filter, FilterConfig};
+use magyq::eval::FilterConfig;
+use magyq::filters::Filter;
 use magyq::geometry::Quat;
 use magyq::sensors::ImuSample;
 use nalgebra::Vector3;

@@ -3,7 +3,7 @@
 
 mod common;
 
-use magyq::filters::FilterConfig;
+use magyq::eval::FilterConfig;
 use magyq::io::{ColumnRef, StampSource, SyncPolicy};
 
 const INPUT: &str = r#"

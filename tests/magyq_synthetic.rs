@@ -5,7 +5,8 @@
 mod common;
 
 use common::sim::{Motion, Sim};
-use magyq::filters::{Filter, FilterConfig};
+use magyq::eval::FilterConfig;
+use magyq::filters::Filter;
 use magyq::geometry::{Quat, angle_between, convert_q_nav_from_body};
 use nalgebra::Vector3;
 

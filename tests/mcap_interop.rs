@@ -10,8 +10,9 @@ mod common;
 use std::process::Command;
 
 use assert_cmd::Command as Cmd;
+use magyq::eval::FilterConfig;
 use magyq::eval::run_filter;
-use magyq::filters::{Estimate, FilterConfig};
+use magyq::filters::Estimate;
 use magyq::io::mcap_in::{McapInventory, inventory};
 use magyq::io::mcap_out::{DIAGNOSTICS_TOPIC, POSE_TOPIC, TF_TOPIC, TRUTH_TOPIC};
 use magyq::io::{Record, open_input};

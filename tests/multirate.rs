@@ -8,8 +8,9 @@ use std::io::Write;
 use std::path::Path;
 
 use common::sim::{Motion, Sim};
+use magyq::eval::FilterConfig;
 use magyq::eval::run_filter;
-use magyq::filters::{FilterConfig, FilterError};
+use magyq::filters::FilterError;
 use magyq::geometry::{Quat, angle_between};
 use magyq::io::{Record, SyncPolicy, open_input_with};
 use magyq::sensors::ImuSample;

@@ -37,10 +37,10 @@ fn a_config_naming_the_plugged_in_kind_builds_and_corrects_inclination() {
 fn the_kind_is_registered_and_validated() {
     magyq::link_all_parts();
     let bad = example::CONFIG.replace("sigma_m_s2 = 0.5", "sigma_m_s2 = -0.5");
-    let cfg = magyq::filters::FilterConfig::from_toml_str(&bad, "t.toml").expect("parses");
+    let cfg = magyq::eval::FilterConfig::from_toml_str(&bad, "t.toml").expect("parses");
     let e = cfg.build().err().expect("negative sigma");
     assert_eq!(e.path.as_str(), "filter.updates[0].sigma_m_s2");
     let typo = example::CONFIG.replace("sigma_m_s2", "sigma_ms2");
-    let e = magyq::filters::FilterConfig::from_toml_str(&typo, "t.toml").expect_err("typo");
+    let e = magyq::eval::FilterConfig::from_toml_str(&typo, "t.toml").expect_err("typo");
     assert!(e.to_string().contains("sigma_ms2"), "{e}");
 }

@@ -8,8 +8,8 @@
 
 use std::io::Read;
 
+use magyq::eval::FilterConfig;
 use magyq::eval::run_filter;
-use magyq::filters::FilterConfig;
 use magyq::io::{InputSpec, McapReader};
 
 /// Samples per second and hours of the generated recording.

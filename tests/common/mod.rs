@@ -3,8 +3,8 @@
 
 use std::path::PathBuf;
 
+use magyq::eval::FilterConfig;
 use magyq::eval::{BroadScore, RunReport, run_filter};
-use magyq::filters::FilterConfig;
 
 /// A file under tests/data/.
 pub fn data(rel: &str) -> PathBuf {

@@ -4,7 +4,8 @@
 
 use std::path::PathBuf;
 
-use magyq::filters::{Filter, FilterConfig};
+use magyq::eval::FilterConfig;
+use magyq::filters::Filter;
 use magyq::geometry::{Frame, convert_q_nav_from_body, euler_zyx_from_quat};
 use magyq::sim::{Scenario, ScenarioSpec, SimSample};
 

@@ -6,8 +6,9 @@
 
 use std::path::PathBuf;
 
+use magyq_eval::FilterConfig;
 use magyq_eval::{RunError, RunReport, run_filter};
-use magyq_filters::{Filter, FilterConfig, FilterError, unmet_needs};
+use magyq_filters::{Filter, FilterError, unmet_needs};
 use magyq_io::{
     InputSpec, OutputFormat, OutputHeader, ReaderStats, RecordSource, create_output,
     open_input_with,

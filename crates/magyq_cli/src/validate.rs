@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use magyq_filters::FilterConfig;
+use magyq_eval::FilterConfig;
 
 use crate::CliError;
 

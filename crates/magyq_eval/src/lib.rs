@@ -27,3 +27,7 @@ pub use error::EvalError;
 pub use recording::{Recording, RecordingSource, collect_recordings};
 pub use run::{RunError, RunReport, run_filter};
 pub use tyrex_metric::{TyrexMeans, TyrexMetric, TyrexScore};
+
+/// A filter config file whose `[input]` table is read as [`magyq_io::InputSpec`] (validated at
+/// its keys): the config `magyq run`, `compare` and `eval` take.
+pub type FilterConfig = magyq_filters::FilterFile<magyq_io::InputSpec>;

@@ -27,7 +27,7 @@ pub trait FilterSpec: Debug + Send + Sync {
     fn build(&self, ctx: &BuildContext, path: &KeyPath) -> Result<Box<dyn Filter>, SpecError>;
 }
 
-/// A whole filter config file.
+/// A whole filter config file, with its `[input]` table as `I`.
 ///
 /// ```toml
 /// name = "gyint"        # shown in outputs and tables
@@ -35,9 +35,13 @@ pub trait FilterSpec: Debug + Send + Sync {
 /// [filter]
 /// kind = "gyint"
 /// ```
+///
+/// This crate does not know the recording formats: [`FilterConfig`] keeps `[input]` as a raw
+/// TOML table; `magyq_eval::FilterConfig` reads it as `magyq_io::InputSpec` (validated, with
+/// errors at its keys).
 #[derive(Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct FilterConfig {
+pub struct FilterFile<I> {
     /// Name of the configured filter.
     pub name: String,
     /// One-line description (optional).
@@ -52,9 +56,16 @@ pub struct FilterConfig {
     #[serde(default)]
     pub time_gaps: TimeGapSpec,
     /// How the input recording maps to sensors (`[input]`: MCAP topics, time stamps, CSV
-    /// columns and units); optional, see [`magyq_io::InputSpec`].
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub input: Option<magyq_io::InputSpec>,
+    /// columns and units); optional.
+    #[serde(default = "none", skip_serializing_if = "Option::is_none")]
+    pub input: Option<I>,
+}
+
+/// A config file whose `[input]` table is kept as TOML (for users of the filters alone).
+pub type FilterConfig = FilterFile<toml::Table>;
+
+fn none<I>() -> Option<I> {
+    None
 }
 
 /// A config could not be read, parsed or built.
@@ -100,7 +111,7 @@ impl ConfigError {
     }
 }
 
-impl FilterConfig {
+impl<I: Serialize + serde::de::DeserializeOwned> FilterFile<I> {
     /// Parses a config from TOML text; `file` names the source in errors. An error names the
     /// key path and stands at the key's line (inside a `kind` table too: the path is tracked
     /// through the typetag parts, whose errors toml alone reports at the table).

@@ -15,7 +15,7 @@ pub mod quest;
 pub mod quest_solver;
 pub mod time_gaps;
 
-pub use config::{BuildContext, ConfigError, FilterConfig, FilterSpec};
+pub use config::{BuildContext, ConfigError, FilterConfig, FilterFile, FilterSpec};
 pub use filter::{Estimate, Filter, FilterError, RunSummary, unmet_needs};
 pub use gyint::{GyInt, GyIntSpec};
 pub use madgwick::{Madgwick, MadgwickSpec};

@@ -214,6 +214,16 @@ pub enum IoError {
     /// The `[input]` table is invalid.
     #[error("{0}")]
     InputSpec(magyq_spec::SpecError),
+    /// The file needs a format this build of magyq_io leaves out.
+    #[error("{}: {what} needs magyq_io's `{feature}` feature, which this build leaves out", path.display())]
+    FeatureOff {
+        /// The input or output.
+        path: PathBuf,
+        /// What it is.
+        what: &'static str,
+        /// The Cargo feature that reads or writes it.
+        feature: &'static str,
+    },
 }
 
 /// "; already in place: a, b" for [`IoError::Publish`].

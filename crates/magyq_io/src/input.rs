@@ -6,6 +6,7 @@ use std::path::Path;
 
 use magyq_sensors::SensorSet;
 
+#[cfg(feature = "mcap")]
 use crate::bag::{BagReader, SQLITE_MAGIC, sqlite_bag_error};
 use crate::broad::{BroadReader, looks_like_broad};
 use crate::calibration::Calibrated;
@@ -14,6 +15,7 @@ use crate::error::IoError;
 use crate::input_spec::InputSpec;
 use crate::layouts::{self, Builtin};
 use crate::lines::LineSource;
+#[cfg(feature = "mcap")]
 use crate::mcap_in::{MCAP_MAGIC, McapReader};
 use crate::preamble::read_preamble;
 use crate::record::Record;
@@ -90,6 +92,7 @@ impl RecordSource for MappedCsvReader {
     }
 }
 
+#[cfg(feature = "mcap")]
 impl RecordSource for BagReader {
     fn describe(&self) -> String {
         let [imu, mag] = self.topics();
@@ -112,6 +115,7 @@ impl RecordSource for BagReader {
     }
 }
 
+#[cfg(feature = "mcap")]
 impl RecordSource for McapReader {
     fn describe(&self) -> String {
         let [imu, mag] = self.topics();
@@ -178,6 +182,7 @@ impl RecordSource for Box<dyn RecordSource> {
 }
 
 /// The reader of `path`'s layout, and whether it reads MCAP.
+#[cfg(feature = "mcap")]
 fn open_layout(path: &Path, spec: &InputSpec) -> Result<(Box<dyn RecordSource>, bool), IoError> {
     if path.is_dir() {
         return Ok((Box::new(BagReader::open(path, spec)?), true));
@@ -189,6 +194,22 @@ fn open_layout(path: &Path, spec: &InputSpec) -> Result<(Box<dyn RecordSource>, 
     }
     if named("db3") || magic.starts_with(SQLITE_MAGIC) {
         return Err(sqlite_bag_error(path));
+    }
+    Ok((open_csv(path, spec)?, false))
+}
+
+/// The reader of `path`'s layout without the `mcap` feature: CSV layouts only; a bag folder or
+/// an MCAP file is refused naming the feature.
+#[cfg(not(feature = "mcap"))]
+fn open_layout(path: &Path, spec: &InputSpec) -> Result<(Box<dyn RecordSource>, bool), IoError> {
+    let off = |what| IoError::FeatureOff { path: path.to_path_buf(), what, feature: "mcap" };
+    if path.is_dir() {
+        return Err(off("a ROS 2 bag folder"));
+    }
+    let magic = file_magic(path)?;
+    let named = |ext: &str| path.extension().is_some_and(|e| e.eq_ignore_ascii_case(ext));
+    if named("mcap") || magic.starts_with(b"\x89MCAP0\r\n") {
+        return Err(off("an MCAP recording"));
     }
     Ok((open_csv(path, spec)?, false))
 }

@@ -81,6 +81,7 @@ impl InputSpec {
     }
 
     /// The reorder window in ns.
+    #[cfg(feature = "mcap")]
     pub(crate) fn reorder_window_ns(&self) -> i64 {
         (self.reorder_window_s * 1e9).round() as i64
     }

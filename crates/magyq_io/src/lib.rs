@@ -14,6 +14,7 @@
 //! happen in the readers and nowhere else: every [`Record`] carries SI units (µT for the field),
 //! nanosecond time stamps and a truth quaternion in a stated [`magyq_geometry::Frame`].
 
+#[cfg(feature = "mcap")]
 pub mod bag;
 pub mod broad;
 pub mod calibration;
@@ -24,7 +25,9 @@ pub mod input;
 pub mod input_spec;
 pub mod layouts;
 mod lines;
+#[cfg(feature = "mcap")]
 pub mod mcap_in;
+#[cfg(feature = "mcap")]
 pub mod mcap_out;
 pub mod output;
 mod preamble;
@@ -37,6 +40,7 @@ pub mod stats;
 pub mod sync;
 pub mod units;
 
+#[cfg(feature = "mcap")]
 pub use bag::BagReader;
 pub use broad::BroadReader;
 pub use calibration::{Calibrated, Calibration};
@@ -45,7 +49,9 @@ pub use error::IoError;
 pub use estimate_csv::{EstimateCsvHeader, EstimateCsvWriter, EstimateTable, read_estimate_csv};
 pub use input::{RecordSource, open_input, open_input_with};
 pub use input_spec::{InputSpec, McapCrc, StampSource, SyncPolicy, Topics};
+#[cfg(feature = "mcap")]
 pub use mcap_in::McapReader;
+#[cfg(feature = "mcap")]
 pub use mcap_out::{EstimateMcapWriter, McapOutputHeader, SimMcapWriter};
 pub use output::{EstimateSink, OutputFormat, OutputHeader, create_output};
 pub use record::{Record, Truth};

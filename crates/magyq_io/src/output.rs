@@ -6,6 +6,7 @@ use magyq_geometry::{Frame, Quat};
 
 use crate::error::IoError;
 use crate::estimate_csv::{EstimateCsvHeader, EstimateCsvWriter};
+#[cfg(feature = "mcap")]
 use crate::mcap_out::{EstimateMcapWriter, McapOutputHeader};
 use crate::publish::Staged;
 use crate::record::Record;
@@ -82,6 +83,7 @@ impl EstimateSink for EstimateCsvWriter {
     }
 }
 
+#[cfg(feature = "mcap")]
 impl EstimateSink for EstimateMcapWriter {
     fn write(
         &mut self,
@@ -109,6 +111,15 @@ pub fn create_output(path: &Path, h: &OutputHeader<'_>) -> Result<Box<dyn Estima
             };
             Box::new(EstimateCsvWriter::create(path, &header)?)
         }
+        #[cfg(not(feature = "mcap"))]
+        OutputFormat::Mcap => {
+            return Err(IoError::FeatureOff {
+                path: path.to_path_buf(),
+                what: "an MCAP output",
+                feature: "mcap",
+            });
+        }
+        #[cfg(feature = "mcap")]
         OutputFormat::Mcap => {
             let header = McapOutputHeader {
                 version: h.version,

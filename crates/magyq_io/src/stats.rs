@@ -63,6 +63,7 @@ impl ReaderStats {
     }
 
     /// Adds the counters of another part of the same recording (a bag's next file).
+    #[cfg(feature = "mcap")]
     pub(crate) fn add(&mut self, o: &ReaderStats) {
         self.rows += o.rows;
         self.missing_gyro += o.missing_gyro;

@@ -1,6 +1,7 @@
 //! The registry covers every kind TOML accepts, and every printed default parses back.
 
-use magyq_filters::{FilterConfig, FilterSpec};
+use magyq_eval::FilterConfig;
+use magyq_filters::FilterSpec;
 use magyq_measurement::MeasurementModelSpec;
 use magyq_process::ProcessModelSpec;
 use magyq_sensors::DetectorSpec;

@@ -2,7 +2,9 @@
 
 use std::path::Path;
 
-use magyq_filters::{ConfigError, FilterConfig};
+use magyq_filters::ConfigError;
+
+use crate::FilterConfig;
 
 use crate::EvalError;
 
