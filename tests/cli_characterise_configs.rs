@@ -74,6 +74,28 @@ fn rest(n: usize, noise: f64, bias: Vector3<f64>) -> Vec<Row> {
         .collect()
 }
 
+/// `n` samples of a level turn at `rate` rad/s from heading 0: the gyro reads the rate plus
+/// `gyro_bias`, the magnetometer `mag_reading(true body field)`.
+fn level_turn(
+    n: usize,
+    rate: f64,
+    gyro_bias: Vector3<f64>,
+    mag_reading: impl Fn(Vector3<f64>) -> Vector3<f64>,
+) -> Vec<Row> {
+    (0..n)
+        .map(|k| {
+            let yaw = rate * k as f64 * 0.01;
+            let r = Rotation3::from_axis_angle(&Vector3::z_axis(), yaw);
+            Row {
+                gyro: Vector3::new(0.0, 0.0, rate) + gyro_bias,
+                acc: Vector3::new(0.0, 0.0, -9.81),
+                mag: mag_reading(r.inverse() * field_ned()),
+                yaw_rad: yaw,
+            }
+        })
+        .collect()
+}
+
 /// A symmetric soft iron (scales 1.2, 0.85, 1.05 on axes turned 10°) and a hard iron, µT.
 fn distort(m: &Vector3<f64>) -> Vector3<f64> {
     let q = Rotation3::from_axis_angle(&Unit::new_normalize(Vector3::new(1.0, 1.0, 0.5)), 0.1745);
@@ -170,19 +192,7 @@ fn the_gyro_bias_table_removes_the_drift_of_gyro_integration() {
     let table = ok(&magyq(&["calibrate", "gyro", "--input"], &[&rest_rec]));
     // the run: 120 s of a level turn from the first sample (no static window for the filter
     // to take the bias from), the same gyro bias
-    let rate = 0.3;
-    let turn: Vec<Row> = (0..12_000)
-        .map(|k| {
-            let yaw = rate * k as f64 * 0.01;
-            let r = Rotation3::from_axis_angle(&Vector3::z_axis(), yaw);
-            Row {
-                gyro: Vector3::new(0.0, 0.0, rate) + bias,
-                acc: Vector3::new(0.0, 0.0, -9.81),
-                mag: r.inverse() * field_ned(),
-                yaw_rad: yaw,
-            }
-        })
-        .collect();
+    let turn = level_turn(12_000, 0.3, bias, |m| m);
     let input = dir.path().join("turn.csv");
     write_sim(&input, &turn);
     let calibrated = config_with(dir.path(), "configs/gyint.toml", "gyint_cal.toml", |b| {
@@ -217,19 +227,7 @@ fn the_mag_table_gives_a_level_turn_in_a_distorted_field_its_heading_back() {
     write_sim(&sphere, &turned);
     let table = ok(&magyq(&["calibrate", "mag", "--input"], &[&sphere]));
     // the run: 60 s of a level turn at 0.5 rad/s
-    let rate = 0.5;
-    let turn: Vec<Row> = (0..6000)
-        .map(|k| {
-            let yaw = rate * k as f64 * 0.01;
-            let r = Rotation3::from_axis_angle(&Vector3::z_axis(), yaw);
-            Row {
-                gyro: Vector3::new(0.0, 0.0, rate),
-                acc: Vector3::new(0.0, 0.0, -9.81),
-                mag: distort(&(r.inverse() * field_ned())),
-                yaw_rad: yaw,
-            }
-        })
-        .collect();
+    let turn = level_turn(6000, 0.5, Vector3::zeros(), |m| distort(&m));
     let input = dir.path().join("turn.csv");
     write_sim(&input, &turn);
     let calibrated =

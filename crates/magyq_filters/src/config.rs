@@ -64,6 +64,7 @@ pub struct FilterFile<I> {
 /// A config file whose `[input]` table is kept as TOML (for users of the filters alone).
 pub type FilterConfig = FilterFile<toml::Table>;
 
+/// `#[serde(default)]` would bound `I: Default`; `[input]` absent is simply `None`.
 fn none<I>() -> Option<I> {
     None
 }

@@ -182,36 +182,55 @@ impl RecordSource for Box<dyn RecordSource> {
 }
 
 /// The reader of `path`'s layout, and whether it reads MCAP.
-#[cfg(feature = "mcap")]
 fn open_layout(path: &Path, spec: &InputSpec) -> Result<(Box<dyn RecordSource>, bool), IoError> {
     if path.is_dir() {
-        return Ok((Box::new(BagReader::open(path, spec)?), true));
+        return Ok((open_bag(path, spec)?, true));
     }
     let magic = file_magic(path)?;
     let named = |ext: &str| path.extension().is_some_and(|e| e.eq_ignore_ascii_case(ext));
     if named("mcap") || magic.starts_with(MCAP_MAGIC) {
-        return Ok((Box::new(McapReader::open(path, spec)?), true));
+        return Ok((open_mcap(path, spec)?, true));
     }
+    #[cfg(feature = "mcap")]
     if named("db3") || magic.starts_with(SQLITE_MAGIC) {
         return Err(sqlite_bag_error(path));
     }
     Ok((open_csv(path, spec)?, false))
 }
 
-/// The reader of `path`'s layout without the `mcap` feature: CSV layouts only; a bag folder or
-/// an MCAP file is refused naming the feature.
+/// The first bytes of every MCAP file (also recognised without the `mcap` feature, to refuse
+/// the file by name).
 #[cfg(not(feature = "mcap"))]
-fn open_layout(path: &Path, spec: &InputSpec) -> Result<(Box<dyn RecordSource>, bool), IoError> {
-    let off = |what| IoError::FeatureOff { path: path.to_path_buf(), what, feature: "mcap" };
-    if path.is_dir() {
-        return Err(off("a ROS 2 bag folder"));
-    }
-    let magic = file_magic(path)?;
-    let named = |ext: &str| path.extension().is_some_and(|e| e.eq_ignore_ascii_case(ext));
-    if named("mcap") || magic.starts_with(b"\x89MCAP0\r\n") {
-        return Err(off("an MCAP recording"));
-    }
-    Ok((open_csv(path, spec)?, false))
+const MCAP_MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
+
+#[cfg(feature = "mcap")]
+fn open_bag(path: &Path, spec: &InputSpec) -> Result<Box<dyn RecordSource>, IoError> {
+    Ok(Box::new(BagReader::open(path, spec)?))
+}
+
+#[cfg(feature = "mcap")]
+fn open_mcap(path: &Path, spec: &InputSpec) -> Result<Box<dyn RecordSource>, IoError> {
+    Ok(Box::new(McapReader::open(path, spec)?))
+}
+
+/// Without the `mcap` feature a bag folder is refused naming it.
+#[cfg(not(feature = "mcap"))]
+fn open_bag(path: &Path, _: &InputSpec) -> Result<Box<dyn RecordSource>, IoError> {
+    Err(IoError::FeatureOff {
+        path: path.to_path_buf(),
+        what: "a ROS 2 bag folder",
+        feature: "mcap",
+    })
+}
+
+/// Without the `mcap` feature an MCAP file is refused naming it.
+#[cfg(not(feature = "mcap"))]
+fn open_mcap(path: &Path, _: &InputSpec) -> Result<Box<dyn RecordSource>, IoError> {
+    Err(IoError::FeatureOff {
+        path: path.to_path_buf(),
+        what: "an MCAP recording",
+        feature: "mcap",
+    })
 }
 
 /// The reader of a CSV input: `spec.csv`, or the layout its header shows.

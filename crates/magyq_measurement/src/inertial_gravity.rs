@@ -240,12 +240,6 @@ impl InertialGravity {
                 }
                 let q = quat_mul(&self.q_i_from_body, &dq);
                 self.q_i_from_body = q / q.norm();
-                if self.gyro_bias.is_some() {
-                    self.phi_now += h2(&self.q_i_from_body) * ctx.dt_s;
-                    if self.phi_now.amax() > PHI_REBASE_S {
-                        self.rebase_for_bias_change(&Vector3::zeros());
-                    }
-                }
                 self.since_start_s += ctx.dt_s;
                 self.since_update_s += ctx.dt_s;
                 self.since_reading_s += ctx.dt_s;
@@ -261,9 +255,16 @@ impl InertialGravity {
             }
         }
         self.last_gyro_bias = b_g;
+        let r_ib = h2(&self.q_i_from_body);
+        if consecutive && ctx.increment.is_some() && self.gyro_bias.is_some() {
+            self.phi_now += r_ib * ctx.dt_s;
+            if self.phi_now.amax() > PHI_REBASE_S {
+                self.rebase_for_bias_change(&Vector3::zeros());
+            }
+        }
         if let Some(y_a) = ctx.sample.acc_b {
             let b_a = self.accel_bias.map_or_else(Vector3::zeros, |xo| vec3_at(x, xo));
-            let a_i = h2(&self.q_i_from_body) * (y_a - b_a);
+            let a_i = r_ib * (y_a - b_a);
             if a_i.iter().all(|v| v.is_finite()) && self.phi_now.iter().all(|v| v.is_finite()) {
                 let mut v = SVector::<f64, 12>::zeros();
                 v.fixed_rows_mut::<3>(0).copy_from(&a_i);
