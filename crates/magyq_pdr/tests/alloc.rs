@@ -1,0 +1,69 @@
+//! `StepDetector::push` and `Pdr::push` make no heap allocation per sample.
+#![allow(unsafe_code)] // the counting global allocator needs `unsafe impl GlobalAlloc`
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use common::{Walk, samples};
+use magyq_pdr::{DetectorParams, Pdr, PdrConfig, StepDetector};
+
+struct Counting;
+
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    static TRACKED: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count() {
+    if TRACKED.try_with(Cell::get).unwrap_or(false) {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        count();
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        count();
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        count();
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn no_allocation_per_sample() {
+    let s = samples(&Walk { steps: 200, ..Walk::default() });
+    let mut d = StepDetector::new(DetectorParams::default()).unwrap();
+    let cfg = PdrConfig::from_toml("name = \"t\"", Path::new("t.toml")).unwrap();
+    let mut pdr = Pdr::new(&cfg).unwrap();
+    let q: [f64; 4] = [0.9, 0.1, -0.2, 0.3];
+    let n = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+    let q = q.map(|v| v / n.sqrt());
+    let mut steps = 0;
+    TRACKED.with(|t| t.set(true));
+    for (t, a) in &s {
+        steps += d.push(*t, *a).len();
+        steps += pdr.push(*t, *a, Some(q)).len();
+    }
+    steps += d.finish().len() + pdr.finish().len();
+    TRACKED.with(|t| t.set(false));
+    assert_eq!(steps, 400);
+    assert_eq!(ALLOCS.load(Ordering::Relaxed), 0);
+}
