@@ -64,6 +64,15 @@ pub struct HeadingMagneticSpec {
     pub new_field_s: f64,
     /// Gyro rate that counts towards `new_field_s`, rad/s. Default 20°/s.
     pub new_field_min_rate_rad_s: f64,
+    /// A candidate new field must also keep its heading innovation ψ_ref − ψ_m within this of
+    /// the mean over the candidate's readings, rad (0: no test). A homogeneous field read with a good gyro keeps
+    /// the innovation constant while the sensor turns and moves; a field that varies in space
+    /// does not. Default 0.
+    pub new_field_heading_tolerance_rad: f64,
+    /// A candidate is accepted only while its mean innovation is within this, rad (0: no
+    /// limit): a homogeneous field rotated against the Earth's would turn the heading by its
+    /// offset. Default 0.
+    pub new_field_max_innovation_rad: f64,
     /// After this long rejected, the current field becomes the reference, s (0: never).
     /// Default 60.
     pub max_rejection_s: f64,
@@ -119,6 +128,8 @@ impl Default for HeadingMagneticSpec {
             min_undisturbed_s: 0.5,
             new_field_s: 20.0,
             new_field_min_rate_rad_s: 20f64.to_radians(),
+            new_field_heading_tolerance_rad: 0.0,
+            new_field_max_innovation_rad: 0.0,
             max_rejection_s: 60.0,
             disturbed_r_factor: 0.0,
             shape_tau_s: 0.0,
@@ -150,6 +161,12 @@ impl HeadingMagneticSpec {
         non_negative(path, "min_undisturbed_s", self.min_undisturbed_s)?;
         non_negative(path, "new_field_s", self.new_field_s)?;
         non_negative(path, "new_field_min_rate_rad_s", self.new_field_min_rate_rad_s)?;
+        non_negative(
+            path,
+            "new_field_heading_tolerance_rad",
+            self.new_field_heading_tolerance_rad,
+        )?;
+        non_negative(path, "new_field_max_innovation_rad", self.new_field_max_innovation_rad)?;
         non_negative(path, "max_rejection_s", self.max_rejection_s)?;
         non_negative(path, "disturbed_r_factor", self.disturbed_r_factor)?;
         non_negative(path, "shape_tau_s", self.shape_tau_s)?;
@@ -169,6 +186,7 @@ impl HeadingMagneticSpec {
             earth: None,
             reference: None,
             candidate: None,
+            candidate_innovation: None,
             candidate_s: 0.0,
             undisturbed_s: 0.0,
             rejected_s: 0.0,
@@ -251,6 +269,9 @@ pub struct HeadingMagnetic {
     /// Norm and dip the readings are compared with.
     reference: Option<FieldShape>,
     candidate: Option<FieldShape>,
+    /// The mean heading innovation ψ_ref − ψ_m of the candidate's readings, rad, and their
+    /// number (None until a reading with a horizontal component).
+    candidate_innovation: Option<(f64, u32)>,
     candidate_s: f64,
     undisturbed_s: f64,
     rejected_s: f64,
@@ -323,39 +344,64 @@ impl HeadingMagnetic {
         true
     }
 
-    /// Runs the disturbance logic on one reading of shape `now`, `dt_s` after the previous
-    /// reading; returns what to do with it.
-    fn accept(&mut self, now: FieldShape, dt_s: f64, rate_rad_s: f64) -> Verdict {
+    /// Runs the disturbance logic on one reading of shape `now` and heading innovation
+    /// `innovation` (None: no horizontal component), `dt_s` after the previous reading;
+    /// returns what to do with it.
+    fn accept(
+        &mut self,
+        now: FieldShape,
+        innovation: Option<f64>,
+        dt_s: f64,
+        rate_rad_s: f64,
+    ) -> Verdict {
         let s = &self.spec;
         let Some(reference) = self.reference else { return Verdict::Reject };
         let reduced = s.disturbed_r_factor > 0.0;
         let (n_tol, d_tol) = (s.norm_tolerance, s.dip_tolerance_rad);
-        // a candidate new field: a rejected field of consistent shape while the sensor turns
+        // a candidate new field: a rejected field of consistent shape (and heading innovation)
+        // while the sensor turns
         if now.matches(&reference, n_tol, d_tol) {
             self.candidate = None;
             self.candidate_s = 0.0;
         }
+        let h_tol = s.new_field_heading_tolerance_rad;
+        let heading_consistent = match (self.candidate_innovation, innovation) {
+            (Some((c, _)), Some(y)) if h_tol > 0.0 => wrap(y - c).abs() <= h_tol,
+            _ => true,
+        };
         match self.candidate {
-            Some(c) if now.matches(&c, n_tol, d_tol) => {
+            Some(c) if now.matches(&c, n_tol, d_tol) && heading_consistent => {
                 let a = (dt_s / 0.5).min(1.0);
                 self.candidate = Some(FieldShape {
                     norm_ut: c.norm_ut + a * (now.norm_ut - c.norm_ut),
                     dip_rad: c.dip_rad + a * (now.dip_rad - c.dip_rad),
                 });
+                self.candidate_innovation = match (self.candidate_innovation, innovation) {
+                    (Some((c, n)), Some(y)) => {
+                        let n = n.saturating_add(1);
+                        Some((wrap(c + wrap(y - c) / f64::from(n)), n))
+                    }
+                    (c, y) => c.or(y.map(|y| (y, 1))),
+                };
                 if rate_rad_s >= s.new_field_min_rate_rad_s {
                     self.candidate_s += dt_s;
                 }
             }
             _ if !now.matches(&reference, n_tol, d_tol) => {
                 self.candidate = Some(now);
+                self.candidate_innovation = innovation.map(|y| (y, 1));
                 self.candidate_s = 0.0;
             }
             _ => {}
         }
+        let y_max = s.new_field_max_innovation_rad;
+        let offset_ok =
+            y_max == 0.0 || self.candidate_innovation.is_some_and(|(c, _)| c.abs() <= y_max);
         let mut ok = now.matches(&reference, n_tol, d_tol);
         if !ok
             && s.new_field_s > 0.0
             && self.candidate_s >= s.new_field_s
+            && offset_ok
             && let Some(c) = self.candidate
         {
             self.reference = Some(c);
@@ -457,8 +503,14 @@ impl MeasurementModel<Epoch> for HeadingMagnetic {
         let Some(raw) = FieldShape::of(&m_n) else { return Ok(false) };
         let now = self.smoothed(raw, dt_s);
         let rate = ctx.sample.gyro_b.map_or(0.0, |g| g.norm());
+        let horizontal = m_n.xy().norm();
+        let has_heading =
+            horizontal >= self.spec.min_horizontal * now.norm_ut && earth.xy().norm() > 0.0;
+        let psi_ref = earth[1].atan2(earth[0]);
+        let innovation = has_heading.then(|| wrap(psi_ref - m_n[1].atan2(m_n[0])));
         let learning = self.learn(now, dt_s);
-        let verdict = if learning { Verdict::Use } else { self.accept(now, dt_s, rate) };
+        let verdict =
+            if learning { Verdict::Use } else { self.accept(now, innovation, dt_s, rate) };
         if verdict == Verdict::Reject {
             // R = σ²/Δt_u credits only time in which readings could have been used
             self.since_update_s = 0.0;
@@ -467,14 +519,10 @@ impl MeasurementModel<Epoch> for HeadingMagnetic {
         if self.since_update_s < self.spec.update_interval_s {
             return Ok(false);
         }
-        let horizontal = m_n.xy().norm();
-        if horizontal < self.spec.min_horizontal * now.norm_ut || earth.xy().norm() == 0.0 {
+        let Some(innovation) = innovation else {
             self.since_update_s = 0.0;
             return Ok(false);
-        }
-        let psi_m = m_n[1].atan2(m_n[0]);
-        let psi_ref = earth[1].atan2(earth[0]);
-        let innovation = wrap(psi_ref - psi_m);
+        };
         let limit = self.spec.max_innovation_rad;
         if !learning && limit > 0.0 && innovation.abs() > limit {
             self.large_innovation_s += dt_s;

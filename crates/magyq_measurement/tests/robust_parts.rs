@@ -794,6 +794,54 @@ fn heading_magnetic_accepts_a_new_field_seen_while_turning() {
     }
 }
 
+/// The field `field_n` turned by `angle` about nav z (same norm and dip, another heading).
+fn turned(field_n: Vector3<f64>, angle: f64) -> Vector3<f64> {
+    h2(&q_z(angle)) * field_n
+}
+
+/// Turns at 30°/s through a new field (norm +30 %) whose heading relative to the Earth field's
+/// is `offset(t)`, for 25 s; when the new field was accepted, s.
+fn accepted_new_field(spec: &HeadingMagneticSpec, offset: impl Fn(f64) -> f64) -> Option<f64> {
+    let rate = 30f64.to_radians();
+    let mut r = HeadingRun::new(spec.clone());
+    r.learn();
+    let accepted = (1..=(25 * HZ)).find_map(|j| {
+        let t = j as f64 * DT;
+        let q = quat_mul(&q_z(rate * t), &q_body());
+        r.step(&q, 0.0, turned(m_earth() * 1.3, offset(t)), rate).map(|_| t)
+    });
+    assert_eq!(r.counter("new_fields"), u64::from(accepted.is_some()));
+    accepted
+}
+
+/// (d) Consistency with the gyro: a new field whose heading wanders (±40° over 8 s, as when
+/// walking through a field that varies in space) keeps norm and dip, so without
+/// `new_field_heading_tolerance_rad` it is accepted after 20 s; with a 20° tolerance it never
+/// is, while a homogeneous one (constant heading offset) still is. With
+/// `new_field_max_innovation_rad` = 30°, a homogeneous field turned 60° against the Earth's is
+/// not accepted (it would turn the heading by 60°), one turned 20° is.
+#[test]
+fn heading_magnetic_new_field_must_keep_its_heading() {
+    let wander = |t: f64| 0.7 * (TAU * t / 8.0).sin();
+    let constant = |a: f64| move |_t: f64| a;
+    let in_time = |t: Option<f64>| t.is_some_and(|t| (20.0..=20.0 + 2.0 * DT).contains(&t));
+    let default = HeadingMagneticSpec::default();
+    assert!(in_time(accepted_new_field(&default, wander)), "no test: accepted at 20 s");
+    let tolerant = HeadingMagneticSpec {
+        new_field_heading_tolerance_rad: 20f64.to_radians(),
+        ..HeadingMagneticSpec::default()
+    };
+    assert_eq!(accepted_new_field(&tolerant, wander), None, "a wandering heading was accepted");
+    assert!(in_time(accepted_new_field(&tolerant, constant(1.05))), "homogeneous field refused");
+    let bounded = HeadingMagneticSpec {
+        new_field_max_innovation_rad: 30f64.to_radians(),
+        ..HeadingMagneticSpec::default()
+    };
+    assert_eq!(accepted_new_field(&bounded, constant(1.05)), None, "60° offset accepted");
+    assert!(in_time(accepted_new_field(&bounded, constant(0.35))), "20° offset refused");
+    assert!(in_time(accepted_new_field(&bounded, constant(-0.35))), "−20° offset refused");
+}
+
 /// Regression (found as a suspected bug, fixed). A field that drifts gradually (norm +30 % over 2 s, then held) while the
 /// sensor turns is accepted as a "new homogeneous field" right away: the candidate tracks the
 /// drift (0.5 s running mean within the 10 % tolerance), so it never restarts, and `candidate_s`
