@@ -21,6 +21,7 @@ mod fixed_cv;
 mod input_map_arg;
 mod json_out;
 mod outputs;
+pub mod pdr;
 pub mod print_default;
 mod progress;
 mod references_arg;
@@ -39,6 +40,7 @@ pub use compare::CompareArgs;
 pub use demo::DemoArgs;
 pub use eval::EvalArgs;
 pub use input_map_arg::InputMapArgs;
+pub use pdr::PdrArgs;
 pub use print_default::PrintDefaultArgs;
 pub use run::RunArgs;
 pub use simulate::SimulateArgs;
@@ -82,6 +84,9 @@ pub enum Command {
     Allan(AllanArgs),
     /// Sensor corrections from a recording, printed as the `[input.calibration]` TOML every reader applies
     Calibrate(CalibrateArgs),
+    /// Pedestrian dead reckoning: steps (accelerometer), Eq 47 lengths, heading from a filter
+    /// config, the track; `pdr calibrate` fits {a, b, c}
+    Pdr(PdrArgs),
 }
 
 /// An error with its exit code.
@@ -135,6 +140,7 @@ where
         Command::Tune(args) => tune::run(&args),
         Command::PrintDefault(args) => print_default::run(&args),
         Command::Simulate(args) => simulate::run(&args),
+        Command::Pdr(args) => pdr::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -16,6 +16,9 @@ pub enum Dataset {
     Broad,
     /// tyrex smartphones (Michel et al. 2017): mean error angle over 5–120 s.
     Tyrex,
+    /// Oxford step counter (Salvi et al. 2018): detected vs ground-truth steps per walk
+    /// (`magyq_pdr`; `--configs` takes one PDR config).
+    Oxford,
 }
 
 impl Dataset {
@@ -24,13 +27,14 @@ impl Dataset {
         match self {
             Dataset::Broad => "BROAD",
             Dataset::Tyrex => "tyrex smartphones",
+            Dataset::Oxford => "Oxford step counter",
         }
     }
 
-    /// The metric of its tables.
+    /// The metric of its tables (Oxford has its own step-count report and never gets here).
     pub(crate) fn metric(self) -> Metric {
         match self {
-            Dataset::Broad => Metric::Broad,
+            Dataset::Broad | Dataset::Oxford => Metric::Broad,
             Dataset::Tyrex => Metric::Tyrex,
         }
     }
@@ -39,6 +43,7 @@ impl Dataset {
         match self {
             Dataset::Broad => "csv",
             Dataset::Tyrex => "merged_100hz",
+            Dataset::Oxford => "validation",
         }
     }
 }
@@ -115,6 +120,11 @@ pub(crate) fn prepare(args: &EvalArgs) -> Result<Prepared, CliError> {
                     }
                 }
                 tyrex_groups(&trials, &names)
+            }
+            Dataset::Oxford => {
+                return Err(CliError::config(anyhow::anyhow!(
+                    "the Oxford step counter has no attitude reference: it is scored by its own step-count report"
+                )));
             }
         }
     };

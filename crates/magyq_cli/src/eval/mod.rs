@@ -70,6 +70,14 @@ pub struct EvalArgs {
 }
 
 pub(crate) fn run(args: &EvalArgs) -> Result<(), CliError> {
+    if args.dataset == Dataset::Oxford {
+        if args.search.is_some() || args.cv.is_some() || !args.reference_dir.is_empty() {
+            return Err(CliError::config(anyhow::anyhow!(
+                "--dataset oxford: --search, --cv and --reference-dir are for attitude datasets (the step-count report has its own leave-one-user-out columns)"
+            )));
+        }
+        return crate::pdr::oxford_eval::run(args);
+    }
     if let Some(spec) = &args.search {
         return crate::tune::run_from_eval(args, spec);
     }

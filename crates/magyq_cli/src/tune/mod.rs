@@ -69,6 +69,7 @@ fn eval_args(dataset: Dataset, path: &Path, trials: &[String]) -> Result<EvalArg
     let name = match dataset {
         Dataset::Broad => "broad",
         Dataset::Tyrex => "tyrex",
+        Dataset::Oxford => "oxford",
     };
     let mut args: Vec<OsString> =
         vec!["eval".into(), "--dataset".into(), name.into(), "--path".into(), path.into()];
@@ -82,6 +83,7 @@ fn dataset_name(d: Dataset) -> &'static str {
     match d {
         Dataset::Broad => "broad",
         Dataset::Tyrex => "tyrex",
+        Dataset::Oxford => "oxford",
     }
 }
 
@@ -107,6 +109,11 @@ fn datasets(args: &TuneArgs, spec: &SearchSpec) -> Result<Vec<(Dataset, PathBuf)
     if out.is_empty() {
         return Err(CliError::config(anyhow::anyhow!(
             "no dataset: give --dataset broad --path DIR (or a path in the spec's [datasets.*])"
+        )));
+    }
+    if out.iter().any(|(d, _)| *d == Dataset::Oxford) {
+        return Err(CliError::config(anyhow::anyhow!(
+            "--dataset oxford has no attitude reference to tune against: use broad or tyrex"
         )));
     }
     for (i, (d, _)) in out.iter().enumerate() {
