@@ -33,7 +33,11 @@ fn bench(c: &mut Criterion) {
             black_box(n)
         })
     });
-    let cfg = PdrConfig::from_toml("name = \"bench\"", Path::new("bench.toml")).unwrap();
+    let cfg = PdrConfig::from_toml(
+        "name = \"bench\"\n[heading]\nmisalignment = true\n",
+        Path::new("bench.toml"),
+    )
+    .unwrap();
     let q = [0.92388, 0.0, 0.0, 0.38268];
     g.bench_function("detect_length_heading_track_per_sample", |b| {
         b.iter(|| {

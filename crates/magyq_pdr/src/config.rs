@@ -37,9 +37,10 @@ pub struct HeadingSpec {
     /// and lengths only, heading and position NaN.
     pub filter: Option<PathBuf>,
     /// Estimate the device-to-walking-direction misalignment from the principal direction of
-    /// the horizontal acceleration (docs/pdr.md). Default true.
+    /// the horizontal acceleration (docs/pdr.md). Default false: on the tyrex trials it helps in
+    /// the pocket and hurts texting and phoning (docs/pdr.md).
     pub misalignment: bool,
-    /// Averaging time of the horizontal acceleration moments, s (about one stride). Default 1.2.
+    /// Averaging time of the horizontal acceleration moments, s (several strides). Default 10.
     pub misalignment_tau_s: f64,
     /// A fixed offset added to every heading, rad (a known carrying misalignment). Default 0.
     pub offset_rad: f64,
@@ -47,7 +48,7 @@ pub struct HeadingSpec {
 
 impl Default for HeadingSpec {
     fn default() -> Self {
-        Self { filter: None, misalignment: true, misalignment_tau_s: 1.2, offset_rad: 0.0 }
+        Self { filter: None, misalignment: false, misalignment_tau_s: 10.0, offset_rad: 0.0 }
     }
 }
 

@@ -90,8 +90,8 @@ impl Pdr {
             let mut heading = yaw;
             if let Some(m) = &mut self.misalignment {
                 let a = rotate(q, acc_body);
-                m.push(t_s, [a[0], a[1]]);
-                heading = yaw + m.alpha(yaw);
+                m.push(t_s, [a[0], a[1]], yaw);
+                heading = yaw + m.alpha();
             }
             self.remember(t_s, wrap_pi(heading + self.offset_rad));
         }

@@ -68,10 +68,12 @@ pub fn rotate(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
 /// direction of the horizontal acceleration (the forward-backward oscillation of the gait is its
 /// largest horizontal component; the lateral sway is at half the step frequency and smaller).
 ///
-/// Second moments of the horizontal acceleration (navigation frame, mean removed) are averaged
-/// with time constant `tau_s` (about one stride); the principal axis `θ = ½ atan2(2 S_ne,
-/// S_nn − S_ee)` is the walking line, and of its two directions the one within ±90° of the
-/// device heading is taken (the phone is not carried backwards): `α = wrap(θ − ψ)` in (−π/2, π/2].
+/// The horizontal acceleration (navigation frame) is turned by −ψ (the device yaw) into the
+/// device's heading frame, where the misalignment of a carrying mode is constant through turns;
+/// its second moments (mean removed) are averaged with time constant `tau_s` (several strides),
+/// and the principal axis `θ = ½ atan2(2 S_xy, S_xx − S_yy)` is the walking line in that frame.
+/// Of its two directions the one within ±90° of the device's is taken (the phone is not carried
+/// backwards): `α` in (−π/2, π/2], walking heading `ψ + α`.
 #[derive(Debug, Clone, Copy)]
 pub struct Misalignment {
     tau_s: f64,
@@ -89,11 +91,14 @@ impl Misalignment {
         Self { tau_s, started: false, t_prev: 0.0, mean: [0.0; 2], s_nn: 0.0, s_ee: 0.0, s_ne: 0.0 }
     }
 
-    /// One horizontal acceleration sample (north, east), m/s².
-    pub fn push(&mut self, t_s: f64, acc_ne: [f64; 2]) {
+    /// One horizontal acceleration sample (north, east; m/s²) with the device yaw ψ (rad).
+    pub fn push(&mut self, t_s: f64, acc_ne: [f64; 2], device_heading_rad: f64) {
         if !(acc_ne[0].is_finite() && acc_ne[1].is_finite() && t_s.is_finite()) {
             return;
         }
+        let (s, c) = device_heading_rad.sin_cos();
+        // into the device's heading frame: x along ψ, y 90° to its right
+        let acc_ne = [c * acc_ne[0] + s * acc_ne[1], -s * acc_ne[0] + c * acc_ne[1]];
         if !self.started {
             self.started = true;
             self.t_prev = t_s;
@@ -112,7 +117,7 @@ impl Misalignment {
         self.s_ne += g * (dn * de - self.s_ne);
     }
 
-    /// The walking line's direction θ (rad, from north towards east, modulo π) and how
+    /// The walking line's direction θ in the device's heading frame (rad, modulo π) and how
     /// elongated the horizontal acceleration is (1 − λ_min/λ_max; 0 = no preferred direction).
     pub fn principal(&self) -> (f64, f64) {
         let theta = 0.5 * (2.0 * self.s_ne).atan2(self.s_nn - self.s_ee);
@@ -125,13 +130,13 @@ impl Misalignment {
         (theta, elong)
     }
 
-    /// The misalignment α for a device heading ψ (rad), in (−π/2, π/2]; 0 before any sample.
-    pub fn alpha(&self, device_heading_rad: f64) -> f64 {
+    /// The misalignment α in (−π/2, π/2]; 0 before any sample.
+    pub fn alpha(&self) -> f64 {
         if !self.started {
             return 0.0;
         }
         let (theta, _) = self.principal();
-        let mut a = wrap_pi(theta - device_heading_rad);
+        let mut a = wrap_pi(theta);
         if a > PI / 2.0 {
             a -= PI;
         } else if a <= -PI / 2.0 {

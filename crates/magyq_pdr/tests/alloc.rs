@@ -51,7 +51,9 @@ static GLOBAL: Counting = Counting;
 fn no_allocation_per_sample() {
     let s = samples(&Walk { steps: 200, ..Walk::default() });
     let mut d = StepDetector::new(DetectorParams::default()).unwrap();
-    let cfg = PdrConfig::from_toml("name = \"t\"", Path::new("t.toml")).unwrap();
+    let cfg =
+        PdrConfig::from_toml("name = \"t\"\n[heading]\nmisalignment = true\n", Path::new("t.toml"))
+            .unwrap();
     let mut pdr = Pdr::new(&cfg).unwrap();
     let q: [f64; 4] = [0.9, 0.1, -0.2, 0.3];
     let n = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];

@@ -113,11 +113,20 @@ fn misalignment_from_the_principal_horizontal_direction() {
         let fwd = 1.5 * (2.0 * PI * f * t).sin();
         let lat = 0.6 * (PI * f * t).sin();
         let acc = [fwd * walk.cos() - lat * walk.sin(), fwd * walk.sin() + lat * walk.cos()];
-        m.push(t, acc);
+        m.push(t, acc, 10f64.to_radians());
     }
-    let alpha = m.alpha(10f64.to_radians());
+    let alpha = m.alpha();
     assert!((alpha - 30f64.to_radians()).abs() < 3f64.to_radians(), "{}", alpha.to_degrees());
-    // The phone pointing 170°: of the line's two directions, 220° is within ±90°: α = +50°.
-    let alpha = m.alpha(170f64.to_radians());
+    // The phone pointing 170° while walking the same line: of its two directions, 220° is
+    // within ±90°: α = +50°.
+    let mut m = Misalignment::new(1.2);
+    for k in 0..n {
+        let t = k as f64 * 0.01;
+        let fwd = 1.5 * (2.0 * PI * f * t).sin();
+        let lat = 0.6 * (PI * f * t).sin();
+        let acc = [fwd * walk.cos() - lat * walk.sin(), fwd * walk.sin() + lat * walk.cos()];
+        m.push(t, acc, 170f64.to_radians());
+    }
+    let alpha = m.alpha();
     assert!((alpha - 50f64.to_radians()).abs() < 3f64.to_radians(), "{}", alpha.to_degrees());
 }
