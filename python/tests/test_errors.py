@@ -71,6 +71,7 @@ def test_input_error_messages_are_the_clis(cli, tmp_path):
     missing = tmp_path / "missing.csv"
     corrupt = tmp_path / "corrupt.csv"
     corrupt.write_text(
+        "# BROAD trial x; sampling_rate_hz=100; t_s = index/sampling_rate\n"
         "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z,opt_qw,opt_qx,opt_qy,opt_qz,"
         "opt_px,opt_py,opt_pz,movement\n"
         "0.0,0,0,0,0,0,9.8,20,0,40,1,0,0,0,0,0,0,0\n"
@@ -82,7 +83,7 @@ def test_input_error_messages_are_the_clis(cli, tmp_path):
         with pytest.raises(magyq.InputError) as e:
             magyq.read(path)
         assert p.stderr.strip() == f"error: {e.value}"
-    assert "line 3" in str(e.value) or ":3" in str(e.value), str(e.value)
+    assert ":4:" in str(e.value) and "gyr_z" in str(e.value), str(e.value)
 
 
 def test_run_errors_carry_the_sample_index():
