@@ -257,3 +257,96 @@ fn calibrate_fits_a_from_a_walk_of_known_length() {
     ]);
     assert_eq!(code, ExitCode::from(1));
 }
+
+/// Steps (sum of the `step` column) and walked distance (path of `pos_n_m`, `pos_e_m`) of a
+/// magyq-sim CSV.
+fn sim_truth(csv: &Path) -> (usize, f64) {
+    let text = std::fs::read_to_string(csv).unwrap();
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let (n, e, st) = (col("pos_n_m"), col("pos_e_m"), col("step"));
+    let (mut steps, mut dist, mut prev) = (0, 0.0, None::<(f64, f64)>);
+    for l in lines {
+        let v: Vec<&str> = l.split(',').collect();
+        let p: (f64, f64) = (v[n].parse().unwrap(), v[e].parse().unwrap());
+        if let Some(q) = prev {
+            dist += ((p.0 - q.0).powi(2) + (p.1 - q.1).powi(2)).sqrt();
+        }
+        prev = Some(p);
+        steps += usize::from(v[st] == "1");
+    }
+    (steps, dist)
+}
+
+#[test]
+fn simulated_walks_steps_and_calibrated_distance_within_one_percent() {
+    // Calibrate {a, b} on one simulated walk of the walk_1500m walker (known speed 1.3 m/s),
+    // then count and measure another walk of the same walker (another seed).
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = root().join("configs/scenarios/walk_pdr_calibration.toml");
+    let (cal, test) = (dir.path().join("cal.csv"), dir.path().join("test.csv"));
+    let sim = |out: &Path, seed: &str| {
+        magyq(&[
+            "simulate",
+            "--scenario",
+            s(&scenario),
+            "--output",
+            s(out),
+            "--seed",
+            seed,
+            "--quiet",
+        ])
+    };
+    assert_eq!(sim(&cal, "8301"), ExitCode::SUCCESS);
+    assert_eq!(sim(&test, "77"), ExitCode::SUCCESS);
+    let cfg = root().join("configs/pdr/steps_only.toml");
+    let frag = dir.path().join("fit.toml");
+    let speed = format!("{}=1.3", s(&cal));
+    let code = magyq(&[
+        "pdr",
+        "calibrate",
+        "--config",
+        s(&cfg),
+        "--speed",
+        &speed,
+        "--fit",
+        "a,b",
+        "--output",
+        s(&frag),
+        "--quiet",
+    ]);
+    assert_eq!(code, ExitCode::SUCCESS);
+    let base = std::fs::read_to_string(&cfg).unwrap();
+    let fit = std::fs::read_to_string(&frag).unwrap();
+    let i = base.find("[step_length]").unwrap();
+    let calibrated = dir.path().join("calibrated.toml");
+    let fit_body = &fit[fit.find("[step_length]").unwrap()..];
+    std::fs::write(&calibrated, format!("{}{fit_body}", &base[..i])).unwrap();
+    let steps = dir.path().join("steps.csv");
+    let track = dir.path().join("track.csv");
+    let code = magyq(&[
+        "pdr",
+        "--config",
+        s(&calibrated),
+        "--input",
+        s(&test),
+        "--output",
+        s(&track),
+        "--steps-output",
+        s(&steps),
+        "--quiet",
+    ]);
+    assert_eq!(code, ExitCode::SUCCESS);
+    let rows: Vec<Vec<f64>> = std::fs::read_to_string(&steps)
+        .unwrap()
+        .lines()
+        .skip(2)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let (true_steps, true_m) = sim_truth(&test);
+    let n = rows.len() as f64;
+    assert!((n - true_steps as f64).abs() / (true_steps as f64) <= 0.01, "{n} vs {true_steps}");
+    let d: f64 = rows.iter().map(|r| r[2]).sum();
+    assert!((d - true_m).abs() / true_m <= 0.01, "{d} m vs {true_m} m");
+}

@@ -223,8 +223,9 @@ pub(crate) fn track_svg(title: &str, tracks: &[PlotTrack]) -> String {
         size + 30.0,
         xml(title)
     );
-    let mut g = ((ce - span / 2.0) / step).ceil() * step;
-    while g <= ce + span / 2.0 {
+    let mut k = ((ce - span / 2.0) / step).ceil();
+    while k * step <= ce + span / 2.0 {
+        let g = k * step + 0.0; // no "-0" label
         let _ = writeln!(
             s,
             "<line x1=\"{0:.1}\" y1=\"{margin}\" x2=\"{0:.1}\" y2=\"{1}\" stroke=\"#ddd\"/><text x=\"{0:.1}\" y=\"{2}\" text-anchor=\"middle\">{3}</text>",
@@ -233,10 +234,11 @@ pub(crate) fn track_svg(title: &str, tracks: &[PlotTrack]) -> String {
             size - margin + 15.0,
             g
         );
-        g += step;
+        k += 1.0;
     }
-    let mut g = ((cn - span / 2.0) / step).ceil() * step;
-    while g <= cn + span / 2.0 {
+    let mut k = ((cn - span / 2.0) / step).ceil();
+    while k * step <= cn + span / 2.0 {
+        let g = k * step + 0.0;
         let _ = writeln!(
             s,
             "<line x1=\"{margin}\" y1=\"{0:.1}\" x2=\"{1}\" y2=\"{0:.1}\" stroke=\"#ddd\"/><text x=\"{2}\" y=\"{0:.1}\" text-anchor=\"end\">{3}</text>",
@@ -245,7 +247,7 @@ pub(crate) fn track_svg(title: &str, tracks: &[PlotTrack]) -> String {
             margin - 4.0,
             g
         );
-        g += step;
+        k += 1.0;
     }
     let _ = writeln!(
         s,
@@ -327,7 +329,10 @@ pub(crate) fn run(args: &PdrRunArgs) -> Result<(), CliError> {
     if let Some(p) = &args.plot {
         let mut pts = vec![(run.start.1, run.start.2)];
         pts.extend(run.steps.iter().map(|s| (s.north_m, s.east_m)));
-        let title = format!("PDR {name} on {}", input.display());
+        let file = input
+            .file_name()
+            .map_or_else(|| input.display().to_string(), |f| f.to_string_lossy().into_owned());
+        let title = format!("PDR {name} on {file}");
         outputs.add_bytes(p, track_svg(&title, &[(&name, "#d62728", pts)]).as_bytes())?;
     }
     outputs.commit()?;
