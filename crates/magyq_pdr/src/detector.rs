@@ -244,13 +244,13 @@ impl StepDetector {
         let dt = (t_s - self.t_prev).min(MAX_DT_S);
         self.t_prev = t_s;
         let p = self.p;
-        let a_lp = 1.0 - (-2.0 * std::f64::consts::PI * p.lowpass_hz * dt).exp();
+        let a_lp = one_minus_exp_neg(2.0 * std::f64::consts::PI * p.lowpass_hz * dt);
         self.lp1 += a_lp * (n - self.lp1);
         self.lp2 += a_lp * (self.lp1 - self.lp2);
-        let a_b = 1.0 - (-dt / p.baseline_tau_s).exp();
+        let a_b = one_minus_exp_neg(dt / p.baseline_tau_s);
         self.baseline += a_b * (self.lp2 - self.baseline);
         let x = self.lp2 - self.baseline;
-        let a_v = 1.0 - (-dt / p.spread_tau_s).exp();
+        let a_v = one_minus_exp_neg(dt / p.spread_tau_s);
         self.var += a_v * (x * x - self.var);
         let sd = self.var.sqrt();
         let min_interval = self.min_interval();
@@ -341,6 +341,17 @@ impl StepDetector {
             self.out_len += 1;
         }
         self.last_emitted = Some(t);
+    }
+}
+
+/// `1 − exp(−x)` for x ≥ 0: a fifth-order Taylor polynomial below 0.3 (error < x⁶/720, under
+/// 1.1e-6 relative), the exact value above. The one-pole coefficients of every sample, without
+/// three `exp` calls per sample.
+pub(crate) fn one_minus_exp_neg(x: f64) -> f64 {
+    if x < 0.3 {
+        x * (1.0 - x / 2.0 * (1.0 - x / 3.0 * (1.0 - x / 4.0 * (1.0 - x / 5.0))))
+    } else {
+        1.0 - (-x).exp()
     }
 }
 

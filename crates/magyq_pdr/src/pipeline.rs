@@ -1,6 +1,6 @@
 //! Detection + step length + heading + track, sample by sample, without allocation.
 
-use crate::track::{Misalignment, Track, rotate, wrap_pi, yaw_of};
+use crate::track::{Misalignment, Track, rotate, wrap_pi};
 use crate::{PdrConfig, PdrError, StepDetector, StepLengthParams};
 
 /// One step of the track (a row of `steps.csv`).
@@ -34,6 +34,7 @@ pub struct Pdr {
     track: Track,
     hist_t: Box<[f64]>,
     hist_heading: Box<[f64]>,
+    hist_heading_cos: Box<[f64]>,
     hist_len: usize,
     hist_head: usize,
     out: [PdrStep; crate::detector::MAX_CONFIRM_STEPS + 1],
@@ -56,6 +57,7 @@ impl Pdr {
             track: Track::new(cfg.track.north_m, cfg.track.east_m),
             hist_t: vec![f64::NAN; HISTORY].into_boxed_slice(),
             hist_heading: vec![f64::NAN; HISTORY].into_boxed_slice(),
+            hist_heading_cos: vec![f64::NAN; HISTORY].into_boxed_slice(),
             hist_len: 0,
             hist_head: 0,
             out: [PdrStep {
@@ -86,14 +88,17 @@ impl Pdr {
     pub fn push(&mut self, t_s: f64, acc_body: [f64; 3], q: Option<[f64; 4]>) -> &[PdrStep] {
         if let Some(q) = q.filter(|q| q.iter().all(|v| v.is_finite())) {
             self.any_attitude = true;
-            let yaw = yaw_of(q);
-            let mut heading = yaw;
+            // yaw as (sin, cos) direction: atan2 only when a step asks for it
+            let [w, x, y, z] = q;
+            let (num, den) = (2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
             if let Some(m) = &mut self.misalignment {
-                let a = rotate(q, acc_body);
-                m.push(t_s, [a[0], a[1]], yaw);
-                heading = yaw + m.alpha();
+                let r = num.hypot(den);
+                if r > 0.0 {
+                    let a = rotate(q, acc_body);
+                    m.push_sin_cos(t_s, [a[0], a[1]], num / r, den / r);
+                }
             }
-            self.remember(t_s, wrap_pi(heading + self.offset_rad));
+            self.remember(t_s, num, den);
         }
         let steps = self.detector.push(t_s, acc_body);
         let (buf, n) = copy_steps(steps);
@@ -132,25 +137,29 @@ impl Pdr {
         &self.out[..self.out_len]
     }
 
-    fn remember(&mut self, t: f64, heading: f64) {
+    fn remember(&mut self, t: f64, yaw_sin: f64, yaw_cos: f64) {
         self.hist_t[self.hist_head] = t;
-        self.hist_heading[self.hist_head] = heading;
+        self.hist_heading[self.hist_head] = yaw_sin;
+        self.hist_heading_cos[self.hist_head] = yaw_cos;
         self.hist_head = (self.hist_head + 1) % HISTORY;
         self.hist_len = (self.hist_len + 1).min(HISTORY);
     }
 
-    /// The remembered heading at the latest sample with time ≤ t (the oldest one if t is
-    /// older than the history).
+    /// The walking heading at the latest sample with time ≤ t (the oldest one if t is older
+    /// than the history): device yaw then, plus the current misalignment and the offset.
     fn heading_at(&self, t: f64) -> f64 {
-        let mut best = f64::NAN;
+        let mut best = None;
         for k in 1..=self.hist_len {
             let i = (self.hist_head + HISTORY - k) % HISTORY;
-            best = self.hist_heading[i];
+            best = Some(i);
             if self.hist_t[i] <= t {
                 break;
             }
         }
-        best
+        let Some(i) = best else { return f64::NAN };
+        let yaw = self.hist_heading[i].atan2(self.hist_heading_cos[i]);
+        let alpha = self.misalignment.as_ref().map_or(0.0, Misalignment::alpha);
+        wrap_pi(yaw + alpha + self.offset_rad)
     }
 }
 

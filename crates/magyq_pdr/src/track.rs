@@ -93,10 +93,15 @@ impl Misalignment {
 
     /// One horizontal acceleration sample (north, east; m/s²) with the device yaw ψ (rad).
     pub fn push(&mut self, t_s: f64, acc_ne: [f64; 2], device_heading_rad: f64) {
+        let (s, c) = device_heading_rad.sin_cos();
+        self.push_sin_cos(t_s, acc_ne, s, c);
+    }
+
+    /// [`Self::push`] with sin ψ and cos ψ given.
+    pub fn push_sin_cos(&mut self, t_s: f64, acc_ne: [f64; 2], s: f64, c: f64) {
         if !(acc_ne[0].is_finite() && acc_ne[1].is_finite() && t_s.is_finite()) {
             return;
         }
-        let (s, c) = device_heading_rad.sin_cos();
         // into the device's heading frame: x along ψ, y 90° to its right
         let acc_ne = [c * acc_ne[0] + s * acc_ne[1], -s * acc_ne[0] + c * acc_ne[1]];
         if !self.started {
@@ -107,7 +112,7 @@ impl Misalignment {
         }
         let dt = (t_s - self.t_prev).clamp(0.0, 0.1);
         self.t_prev = t_s;
-        let g = 1.0 - (-dt / self.tau_s).exp();
+        let g = crate::detector::one_minus_exp_neg(dt / self.tau_s);
         self.mean[0] += g * (acc_ne[0] - self.mean[0]);
         self.mean[1] += g * (acc_ne[1] - self.mean[1]);
         let dn = acc_ne[0] - self.mean[0];
