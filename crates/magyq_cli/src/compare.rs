@@ -47,6 +47,10 @@ pub struct CompareArgs {
     /// Seed of the `--cv` fold assignment.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Run only shard I of N (0 ≤ I < N) of the (recording, config) pairs and write them as a
+    /// JSON part to `--json`; `magyq merge` builds the unsharded table and JSON from the N parts.
+    #[arg(long, value_name = "I/N", requires = "json", conflicts_with_all = ["cv", "reference_dir"])]
+    pub shard: Option<crate::shard::Shard>,
 }
 
 /// Fails (exit 1) when any run failed, after everything was printed and written.
@@ -70,6 +74,9 @@ pub(crate) fn run(args: &CompareArgs) -> Result<(), CliError> {
     }
     let references = load_references(&args.reference_dir, &configs)?;
     let recordings = collect_recordings(&args.input).map_err(CliError::run)?;
+    if let Some(shard) = args.shard {
+        return run_shard(args, shard, &configs, &recordings, mapping.file.clone());
+    }
     crate::fixed_cv::check(args.cv, recordings.len())?;
     let mut outputs = Outputs::new(args.quiet);
     json_out::declare(&mut outputs, args.json.as_deref())?;
@@ -93,23 +100,7 @@ pub(crate) fn run(args: &CompareArgs) -> Result<(), CliError> {
     let cv = args.cv.map(|k| fixed_cv(&report, k, args.seed, metric)).transpose()?;
     let json = match &args.json {
         Some(target) => {
-            #[derive(serde::Serialize)]
-            struct Json<'a> {
-                #[serde(flatten)]
-                report: &'a CompareReport,
-                means: Vec<magyq_eval::compare::ConfigMeans>,
-                #[serde(skip_serializing_if = "Option::is_none")]
-                cv: Option<&'a crate::fixed_cv::FixedCv>,
-                /// Stale temporaries of killed runs removed beside the outputs.
-                stale_temporaries_removed: usize,
-            }
-            let value = Json {
-                report: &report,
-                means: report.means(),
-                cv: cv.as_ref(),
-                stale_temporaries_removed: outputs.stale_removed(),
-            };
-            let text = json_out::to_text(&value)?;
+            let text = report_json(&report, cv.as_ref(), outputs.stale_removed())?;
             json_out::stage_or_hold(&mut outputs, Some(target), &text)?;
             Some(text)
         }
@@ -121,6 +112,135 @@ pub(crate) fn run(args: &CompareArgs) -> Result<(), CliError> {
         if let Some(cv) = &cv {
             print!("\n{}", crate::fixed_cv::markdown(cv));
         }
+    }
+    if let Some(text) = &json {
+        json_out::print_if_stdout(args.json.as_deref(), text)?;
+    }
+    fail_on_errors(&report)
+}
+
+/// The JSON of a comparison (`compare --json`, and `merge --json` of its shards).
+pub(crate) fn report_json(
+    report: &CompareReport,
+    cv: Option<&crate::fixed_cv::FixedCv>,
+    stale_temporaries_removed: usize,
+) -> Result<String, CliError> {
+    #[derive(serde::Serialize)]
+    struct Json<'a> {
+        #[serde(flatten)]
+        report: &'a CompareReport,
+        means: Vec<magyq_eval::compare::ConfigMeans>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        cv: Option<&'a crate::fixed_cv::FixedCv>,
+        /// Stale temporaries of killed runs removed beside the outputs.
+        stale_temporaries_removed: usize,
+    }
+    let value = Json { report, means: report.means(), cv, stale_temporaries_removed };
+    json_out::to_text(&value)
+}
+
+/// `compare --shard I/N`: the shard's pairs, grouped by recordings that run the same configs,
+/// written as a part to `--json`.
+fn run_shard(
+    args: &CompareArgs,
+    shard: crate::shard::Shard,
+    configs: &[magyq_eval::compare::ConfigEntry],
+    recordings: &[magyq_eval::Recording],
+    map_file: Option<PathBuf>,
+) -> Result<(), CliError> {
+    use magyq_eval::compare::{ConfigEntry, ConfigInfo};
+    let mut outputs = Outputs::new(args.quiet);
+    json_out::declare(&mut outputs, args.json.as_deref())?;
+    let inputs: Vec<PathBuf> = recording_files(recordings)
+        .map(PathBuf::from)
+        .chain(config_files(configs))
+        .chain(map_file)
+        .collect();
+    outputs.prepare(&inputs)?;
+    let columns = configs.len();
+    let mut groups: Vec<(Vec<usize>, Vec<usize>)> = Vec::new();
+    for r in 0..recordings.len() {
+        let cols = shard.columns_of(r, columns);
+        if cols.is_empty() {
+            continue;
+        }
+        match groups.iter_mut().find(|(c, _)| *c == cols) {
+            Some((_, recs)) => recs.push(r),
+            None => groups.push((cols, vec![r])),
+        }
+    }
+    let pairs: usize = groups.iter().map(|(c, r)| c.len() * r.len()).sum();
+    let bar = RunBar::new(pairs as u64, args.quiet);
+    let opts = CompareOptions {
+        tyrex_metric: args.tyrex_metric,
+        progress: Some(&bar),
+        ..Default::default()
+    };
+    let mut reports = Vec::new();
+    let mut failed = Vec::new();
+    for (cols, recs) in &groups {
+        let subset = cols
+            .iter()
+            .map(|&c| {
+                let e = &configs[c];
+                let mut copy =
+                    ConfigEntry::from_toml(&e.toml, &e.source).map_err(CliError::config)?;
+                copy.config.input = e.config.input.clone();
+                Ok(copy)
+            })
+            .collect::<Result<Vec<_>, CliError>>()?;
+        let recs_subset: Vec<magyq_eval::Recording> =
+            recs.iter().map(|&r| recordings[r].clone()).collect();
+        let part = compare(&subset, &recs_subset, &opts);
+        for (rec, e) in part.failures().iter().map(|(r, c, e)| (format!("{c} on {r}"), *e)) {
+            failed.push(format!("{rec}: {e}"));
+        }
+        reports.extend(recs.iter().copied().zip(part.recordings));
+    }
+    bar.finish();
+    reports.sort_by_key(|(i, _)| *i);
+    let infos: Vec<ConfigInfo> = configs
+        .iter()
+        .map(|c| ConfigInfo { name: c.name.clone(), source: c.source.clone(), reference: false })
+        .collect();
+    let names = recordings.iter().map(|r| r.name.clone()).collect();
+    let text = crate::shard::part_json(shard, args.tyrex_metric, &infos, names, reports)?;
+    json_out::stage_or_hold(&mut outputs, args.json.as_deref(), &text)?;
+    outputs.commit()?;
+    json_out::print_if_stdout(args.json.as_deref(), &text)?;
+    if !args.quiet && !is_stdout(args.json.as_deref()) {
+        println!(
+            "shard {shard}: {pairs} of {} runs{}",
+            columns * recordings.len(),
+            args.json.as_ref().map_or_else(String::new, |p| format!(" -> {}", p.display()))
+        );
+    }
+    match failed.first() {
+        None => Ok(()),
+        Some(first) => Err(CliError::run(anyhow::anyhow!(
+            "{} of {pairs} runs of shard {shard} failed (the part lists them); first: {first}",
+            failed.len()
+        ))),
+    }
+}
+
+/// `magyq merge PARTS…`: the table and JSON of the unsharded comparison.
+pub(crate) fn run_merge(args: &crate::shard::MergeArgs) -> Result<(), CliError> {
+    let (report, _tyrex) = crate::shard::merge_parts(&args.parts)?;
+    let mut outputs = Outputs::new(args.quiet);
+    json_out::declare(&mut outputs, args.json.as_deref())?;
+    outputs.prepare(&args.parts)?;
+    let json = match &args.json {
+        Some(target) => {
+            let text = report_json(&report, None, outputs.stale_removed())?;
+            json_out::stage_or_hold(&mut outputs, Some(target), &text)?;
+            Some(text)
+        }
+        None => None,
+    };
+    outputs.commit()?;
+    if !args.quiet && !is_stdout(args.json.as_deref()) {
+        print!("{}", compare_markdown(&report));
     }
     if let Some(text) = &json {
         json_out::print_if_stdout(args.json.as_deref(), text)?;

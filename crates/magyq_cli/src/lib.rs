@@ -27,6 +27,7 @@ mod progress;
 mod references_arg;
 mod run;
 mod run_plot;
+mod shard;
 pub mod shipped;
 mod simulate;
 mod tune;
@@ -43,6 +44,7 @@ pub use input_map_arg::InputMapArgs;
 pub use pdr::PdrArgs;
 pub use print_default::PrintDefaultArgs;
 pub use run::RunArgs;
+pub use shard::{MergeArgs, Shard};
 pub use simulate::SimulateArgs;
 pub use tune::TuneArgs;
 
@@ -71,6 +73,8 @@ pub enum Command {
     Demo(DemoArgs),
     /// Run configs on recordings in parallel and print a table of BROAD errors and ns/sample.
     Compare(CompareArgs),
+    /// Merge the JSON parts of `compare --shard I/N` into the unsharded table and JSON.
+    Merge(MergeArgs),
     /// The full benchmark on a dataset folder (BROAD or tyrex): group means, markdown, JSON, charts.
     Eval(EvalArgs),
     /// Tune keys of a config on datasets: base, in-sample, K-fold CV and sensitivity scores.
@@ -136,6 +140,7 @@ where
         Command::Calibrate(args) => calibrate::run(&args),
         Command::Demo(args) => demo::run(&args),
         Command::Compare(args) => compare::run(&args),
+        Command::Merge(args) => compare::run_merge(&args),
         Command::Eval(args) => eval::run(&args),
         Command::Tune(args) => tune::run(&args),
         Command::PrintDefault(args) => print_default::run(&args),
