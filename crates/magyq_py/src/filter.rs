@@ -50,8 +50,8 @@ struct Output {
     t_ns: Vec<i64>,
     quat: Vec<[f64; 4]>,
     initialised: Vec<bool>,
-    /// N × names, row major.
-    diagnostics: Vec<f64>,
+    /// One column of N values per diagnostic name.
+    diagnostics: Vec<Vec<f64>>,
     report: RunReport,
     why_not_initialised: Option<String>,
 }
@@ -110,7 +110,8 @@ impl PyFilter {
         });
         let mut quat = Vec::with_capacity(n);
         let mut initialised = Vec::with_capacity(n);
-        let mut diagnostics = Vec::with_capacity(n * d);
+        // column by column as they are written: no transposition of an N × d block afterwards
+        let mut diagnostics: Vec<Vec<f64>> = (0..d).map(|_| Vec::with_capacity(n)).collect();
         let report = run_filter(filter.as_mut(), records, |_, est, diag| {
             match est.q_nav_from_body {
                 Some(q) => {
@@ -122,7 +123,9 @@ impl PyFilter {
                     initialised.push(false);
                 }
             }
-            diagnostics.extend_from_slice(diag);
+            for (col, v) in diagnostics.iter_mut().zip(diag) {
+                col.push(*v);
+            }
             Ok(())
         })
         .map_err(|e| {
@@ -144,10 +147,8 @@ impl PyFilter {
 
     fn result(&self, py: Python<'_>, out: Output) -> PyResult<RunResult> {
         let n = out.t_ns.len();
-        let d = self.diagnostic_names.len();
         let diagnostics = PyDict::new(py);
-        for (j, name) in self.diagnostic_names.iter().enumerate() {
-            let col: Vec<f64> = (0..n).map(|i| out.diagnostics[i * d + j]).collect();
+        for (name, col) in self.diagnostic_names.iter().zip(out.diagnostics) {
             diagnostics.set_item(name, arrays::out1(py, col))?;
         }
         let counters = PyDict::new(py);
