@@ -68,10 +68,11 @@ fn without_timing_column(md: &str) -> String {
             } else if !l.starts_with('|') {
                 col = None;
             }
-            if let Some(i) = col.filter(|&i| i < cells.len() && !cells[i].contains("---")) {
-                if cells[i].trim() != "ns/sample" {
-                    cells[i] = " t ";
-                }
+            let timing = |&i: &usize| {
+                i < cells.len() && !cells[i].contains("---") && cells[i].trim() != "ns/sample"
+            };
+            if let Some(i) = col.filter(timing) {
+                cells[i] = " t ";
             }
             cells.join("|")
         })
