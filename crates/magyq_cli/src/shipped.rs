@@ -7,6 +7,7 @@
 //! config file is listed here.
 
 use magyq_eval::compare::ConfigEntry;
+use magyq_filters::overlay;
 
 /// `(path in the repository, TOML text)` of every shipped filter config.
 pub const SHIPPED_CONFIGS: &[(&str, &str)] = &[
@@ -36,9 +37,35 @@ pub const SHIPPED_CONFIGS: &[(&str, &str)] = &[
 pub const TYREX_PRESETS: &[(&str, &str)] =
     &[("configs/tyrex/magyq.toml", include_str!("../../../configs/tyrex/magyq.toml"))];
 
+/// Prefix of the source of an embedded config.
+const EMBEDDED: &str = "embedded:";
+
+/// The bases of `extends` among the embedded configs: `reference` relative to the embedded
+/// file `from` (`embedded:configs/tyrex/magyq.toml` + `../magyq.toml`).
+pub fn embedded_loader(
+    reference: &str,
+    from: &str,
+) -> Result<overlay::Source, magyq_filters::ConfigError> {
+    let path = overlay::join_normalised(from.strip_prefix(EMBEDDED).unwrap_or(from), reference);
+    SHIPPED_CONFIGS
+        .iter()
+        .chain(TYREX_PRESETS)
+        .find(|(p, _)| *p == path)
+        .map(|(p, text)| overlay::Source {
+            file: format!("{EMBEDDED}{p}"),
+            text: (*text).to_owned(),
+        })
+        .ok_or_else(|| magyq_filters::ConfigError::Read {
+            file: format!("{EMBEDDED}{path}"),
+            reason: "not a shipped config (an embedded config extends shipped ones only)".into(),
+        })
+}
+
 fn entries(list: &[(&str, &str)]) -> Result<Vec<ConfigEntry>, magyq_filters::ConfigError> {
     list.iter()
-        .map(|(path, text)| ConfigEntry::from_toml(text, &format!("embedded:{path}")))
+        .map(|(path, text)| {
+            ConfigEntry::from_toml_with(text, &format!("{EMBEDDED}{path}"), &embedded_loader)
+        })
         .collect()
 }
 
@@ -108,7 +135,8 @@ mod tests {
         assert_eq!(built.len(), SHIPPED_CONFIGS.len());
         assert!(built.iter().all(|e| !e.name.is_empty()));
         // a new folder of filter configs must be listed here too (search/ holds `magyq tune`
-        // search specs, checked in tests/tune.rs)
+        // search specs, checked in tests/tune.rs; pdr/ holds `magyq pdr` configs, checked in
+        // crates/magyq_cli/tests/pdr_cli.rs)
         let mut subfolders: Vec<String> = std::fs::read_dir(repo().join("configs"))
             .unwrap()
             .filter_map(|e| {
@@ -117,7 +145,11 @@ mod tests {
             })
             .collect();
         subfolders.sort();
-        assert_eq!(subfolders, ["scenarios", "search", "sensors", "tyrex"], "config folders");
+        assert_eq!(
+            subfolders,
+            ["pdr", "scenarios", "search", "sensors", "tyrex"],
+            "config folders"
+        );
     }
 
     /// `value` without the keys at the dotted `paths`; a numeric segment indexes an array
@@ -192,7 +224,11 @@ mod tests {
                 .iter()
                 .find(|(p, _)| file_name(p) == file_name(path))
                 .unwrap_or_else(|| panic!("{path}: no shipped config of that file name"));
-            let preset: toml::Value = toml::from_str(text).unwrap();
+            let source = format!("{EMBEDDED}{path}");
+            let merged = overlay::resolve(text, &source, &embedded_loader).unwrap();
+            let merged = merged.unwrap_or_else(|| panic!("{path} extends its base"));
+            assert_eq!(merged.sources[1].file, format!("{EMBEDDED}{base_path}"));
+            let preset: toml::Value = toml::from_str(&merged.text).unwrap();
             let base: toml::Value = toml::from_str(base_text).unwrap();
             let base_name = base["name"].as_str().unwrap();
             assert_eq!(preset["name"].as_str(), Some(format!("{base_name}_tyrex").as_str()));
@@ -200,12 +236,11 @@ mod tests {
             assert_eq!(
                 without(preset, &allowed),
                 without(base, &allowed),
-                "{path} differs from {base_path} beyond {allowed:?}: after editing the base, \
-                 copy it to the preset again and change only those keys"
+                "{path} changes {base_path} beyond {allowed:?}"
             );
         }
         // the MAGYQ preset's QSF updates are where the allowed keys say
-        let magyq: toml::Value = toml::from_str(TYREX_PRESETS[0].1).unwrap();
+        let magyq: toml::Value = toml::from_str(&tyrex_configs().unwrap()[0].toml).unwrap();
         assert_eq!(TYREX_PRESETS[0].0, "configs/tyrex/magyq.toml");
         let kinds: Vec<&str> = magyq["filter"]["updates"]
             .as_array()

@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::Filter;
 use crate::config_locate::{kind_first, line_col, locate};
+use crate::overlay;
 use crate::time_gaps::TimeGapSpec;
 
 /// What every filter spec is built with, from the top of the config.
@@ -61,6 +62,10 @@ pub struct FilterFile<I> {
     pub input: Option<I>,
 }
 
+/// Where a parse error stands: (key path, byte offset in the parsed text) → (file, (line,
+/// column)).
+type Placer<'a> = dyn Fn(Option<&str>, Option<usize>) -> (String, (usize, usize)) + 'a;
+
 /// A config file whose `[input]` table is kept as TOML (for users of the filters alone).
 pub type FilterConfig = FilterFile<toml::Table>;
 
@@ -105,8 +110,25 @@ pub enum ConfigError {
 }
 
 impl ConfigError {
-    /// A build error of the config `text` read from `file`, at the line of its key.
+    /// A build error of the config `text` read from `file`, at the line of its key (in the
+    /// file of its `extends` chain that writes it, bases read from disk).
     pub fn spec(file: &str, text: &str, source: SpecError) -> Self {
+        Self::spec_with(file, text, source, &overlay::disk_loader)
+    }
+
+    /// [`Self::spec`] with the bases of `extends` read by `load`.
+    pub fn spec_with(
+        file: &str,
+        text: &str,
+        source: SpecError,
+        load: &overlay::Loader<'_>,
+    ) -> Self {
+        if let Ok(Some(r)) = overlay::resolve(text, file, load) {
+            return match r.place(source.path.as_str()) {
+                Some((file, (line, _))) => Self::Spec { file, line: Some(line), source },
+                None => Self::Spec { file: file.to_owned(), line: None, source },
+            };
+        }
         let line = locate(text, source.path.as_str()).map(|b| line_col(text, b).0);
         Self::Spec { file: file.to_owned(), line, source }
     }
@@ -115,29 +137,55 @@ impl ConfigError {
 impl<I: Serialize + serde::de::DeserializeOwned> FilterFile<I> {
     /// Parses a config from TOML text; `file` names the source in errors. An error names the
     /// key path and stands at the key's line (inside a `kind` table too: the path is tracked
-    /// through the typetag parts, whose errors toml alone reports at the table).
+    /// through the typetag parts, whose errors toml alone reports at the table). A config
+    /// with `extends = "base.toml"` is merged onto its base, read relative to `file`
+    /// (`overlay.rs`).
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self, ConfigError> {
-        let parse_error = |byte: Option<usize>, message: &str| {
-            let (line, column) = byte.map_or((1, 1), |b| line_col(text, b));
-            ConfigError::Parse { file: file.to_owned(), line, column, message: one_line(message) }
+        Self::from_toml_str_with(text, file, &overlay::disk_loader)
+    }
+
+    /// [`Self::from_toml_str`] with the bases of `extends` read by `load` (e.g. from embedded
+    /// files). Errors in a merged config stand at the key in the file of the chain that writes it.
+    pub fn from_toml_str_with(
+        text: &str,
+        file: &str,
+        load: &overlay::Loader<'_>,
+    ) -> Result<Self, ConfigError> {
+        match overlay::resolve(text, file, load)? {
+            None => Self::parse_placed(text, &|path, byte| {
+                let at = path.and_then(|p| locate(text, p)).or(byte);
+                (file.to_owned(), at.map_or((1, 1), |b| line_col(text, b)))
+            }),
+            Some(r) => Self::parse_placed(&r.text, &|path, _| {
+                path.and_then(|p| r.place(p)).unwrap_or_else(|| (file.to_owned(), (1, 1)))
+            }),
+        }
+    }
+
+    /// Parses `text`; `place(key path, byte offset in text)` gives the file, line and column
+    /// an error stands at.
+    fn parse_placed(text: &str, place: &Placer<'_>) -> Result<Self, ConfigError> {
+        let parse_error = |path: Option<&str>, byte: Option<usize>, message: &str| {
+            let (file, (line, column)) = place(path, byte);
+            ConfigError::Parse { file, line, column, message: one_line(message) }
         };
         let mut doc = toml::de::DeTable::parse(text)
-            .map_err(|e| parse_error(e.span().map(|s| s.start), e.message()))?;
+            .map_err(|e| parse_error(None, e.span().map(|s| s.start), e.message()))?;
         kind_first(doc.get_mut());
         let de = toml::de::Deserializer::from(doc);
         serde_path_to_error::deserialize(de).map_err(|e| {
             let path = e.path().to_string();
             let inner = e.into_inner();
-            let at_key = (!path.is_empty() && path != ".").then(|| locate(text, &path)).flatten();
-            let byte = at_key.or(inner.span().map(|s| s.start));
+            let key = (!path.is_empty() && path != ".").then_some(path.as_str());
+            let byte = inner.span().map(|s| s.start);
             let mut message = one_line(inner.message());
             if !path.is_empty() {
                 message = without_table_context(&message).to_owned();
             }
-            if path.is_empty() || path == "." || message.starts_with(&format!("{path}:")) {
-                parse_error(byte, &message)
+            if key.is_none() || message.starts_with(&format!("{path}:")) {
+                parse_error(key, byte, &message)
             } else {
-                parse_error(byte, &format!("{path}: {message}"))
+                parse_error(key, byte, &format!("{path}: {message}"))
             }
         })
     }

@@ -10,6 +10,7 @@ pub mod gyint;
 pub mod init;
 pub mod madgwick;
 pub mod mahony;
+pub mod overlay;
 pub mod pipeline;
 pub mod quest;
 pub mod quest_solver;

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use magyq_eval::FilterConfig;
-use magyq_filters::{ConfigError, Filter};
+use magyq_filters::{ConfigError, Filter, overlay};
 use pyo3::prelude::*;
 
 use crate::errors::config_error;
@@ -34,6 +34,26 @@ pub(crate) const PRESETS: &[(&str, &str, &str)] = &[
     ("tyrex/magyq", "configs/tyrex/magyq.toml", include_str!("../../../configs/tyrex/magyq.toml")),
 ];
 
+/// Prefix of the source of an embedded preset.
+const EMBEDDED: &str = "embedded:";
+
+/// The bases of `extends` among the embedded presets (`embedded:configs/tyrex/magyq.toml` +
+/// `../magyq.toml`).
+fn embedded_loader(reference: &str, from: &str) -> Result<overlay::Source, ConfigError> {
+    let path = overlay::join_normalised(from.strip_prefix(EMBEDDED).unwrap_or(from), reference);
+    PRESETS
+        .iter()
+        .find(|(_, p, _)| *p == path)
+        .map(|(_, p, text)| overlay::Source {
+            file: format!("{EMBEDDED}{p}"),
+            text: (*text).to_owned(),
+        })
+        .ok_or_else(|| ConfigError::Read {
+            file: format!("{EMBEDDED}{path}"),
+            reason: "not a shipped config (a preset extends shipped ones only)".into(),
+        })
+}
+
 /// A parsed config with the text and the name errors show for it.
 pub(crate) struct LoadedConfig {
     pub(crate) cfg: FilterConfig,
@@ -48,10 +68,13 @@ impl LoadedConfig {
         text: String,
         source: String,
     ) -> Result<(Self, Box<dyn Filter>), ConfigError> {
-        let cfg = FilterConfig::from_toml_str(&text, &source)?;
-        let filter = cfg.build().map_err(|e| ConfigError::spec(&source, &text, e))?;
+        // an embedded preset extends embedded configs only; a file or a text reads from disk
+        let load: &overlay::Loader<'_> =
+            if source.starts_with(EMBEDDED) { &embedded_loader } else { &overlay::disk_loader };
+        let cfg = FilterConfig::from_toml_str_with(&text, &source, load)?;
+        let filter = cfg.build().map_err(|e| ConfigError::spec_with(&source, &text, e, load))?;
         if let Some(input) = &cfg.input {
-            input.validate().map_err(|e| ConfigError::spec(&source, &text, e))?;
+            input.validate().map_err(|e| ConfigError::spec_with(&source, &text, e, load))?;
         }
         Ok((Self { cfg, text, source }, filter))
     }
@@ -87,7 +110,7 @@ pub(crate) fn config_arg(obj: &Bound<'_, PyAny>) -> PyResult<ConfigArg> {
 /// Loads and builds a config argument; errors are `magyq.ConfigError` with the CLI's message.
 pub(crate) fn load(py: Python<'_>, arg: ConfigArg) -> PyResult<(LoadedConfig, Box<dyn Filter>)> {
     let (text, source) = match arg {
-        ConfigArg::Preset(path, text) => (text.to_owned(), format!("embedded:{path}")),
+        ConfigArg::Preset(path, text) => (text.to_owned(), format!("{EMBEDDED}{path}")),
         ConfigArg::Text(text) => (text, "<string>".to_owned()),
         ConfigArg::Path(path) => {
             let file = path.display().to_string();

@@ -170,6 +170,8 @@ impl SearchSpec {
         let (base_file, base_text) = read_base(raw.base.get_ref())
             .map_err(|reason| spec_err(raw.base.span(), format!("base: {reason}")))?;
         let entry = ConfigEntry::from_toml(&base_text, &base_file)?;
+        // a base with `extends`: the search edits the merged config
+        let base_text = entry.toml.clone();
         let mut doc = ConfigDoc::parse(&base_text)
             .map_err(|reason| TuneError::File { file: base_file.clone(), reason })?;
 

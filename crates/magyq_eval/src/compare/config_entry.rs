@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use magyq_filters::ConfigError;
+use magyq_filters::{ConfigError, overlay};
 
 use crate::FilterConfig;
 
@@ -18,21 +18,33 @@ pub struct ConfigEntry {
     pub name: String,
     /// Where it came from (a path, or `embedded:configs/x.toml`).
     pub source: String,
-    /// The TOML text.
+    /// The TOML text (with an `extends` chain: the merged config).
     pub toml: String,
     /// The parsed config; [`FilterConfig::build`] gives a fresh filter per run.
     pub config: FilterConfig,
 }
 
 impl ConfigEntry {
-    /// Parses and builds `toml`; `source` names it in errors.
+    /// Parses and builds `toml`; `source` names it in errors. The bases of `extends` are read
+    /// from disk relative to `source`.
     pub fn from_toml(toml: &str, source: &str) -> Result<Self, ConfigError> {
-        let config = FilterConfig::from_toml_str(toml, source)?;
-        config.build().map_err(|e| ConfigError::spec(source, toml, e))?;
+        Self::from_toml_with(toml, source, &overlay::disk_loader)
+    }
+
+    /// [`Self::from_toml`] with the bases of `extends` read by `load`; [`Self::toml`] is then
+    /// the merged config, complete without its bases.
+    pub fn from_toml_with(
+        toml: &str,
+        source: &str,
+        load: &overlay::Loader<'_>,
+    ) -> Result<Self, ConfigError> {
+        let merged = overlay::resolve(toml, source, load)?.map(|r| r.text);
+        let config = FilterConfig::from_toml_str_with(toml, source, load)?;
+        config.build().map_err(|e| ConfigError::spec_with(source, toml, e, load))?;
         Ok(Self {
             name: config.name.clone(),
             source: source.to_owned(),
-            toml: toml.to_owned(),
+            toml: merged.unwrap_or_else(|| toml.to_owned()),
             config,
         })
     }
