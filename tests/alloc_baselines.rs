@@ -1,63 +1,17 @@
 //! The baselines (marg_ekf, mekf, euler_dcm, quest) and mekf_robust make no heap allocation per
 //! `Filter::step` once initialised, on a rotating simulated run where their corrections apply.
-#![allow(unsafe_code)] // a counting global allocator needs `unsafe impl GlobalAlloc`
+#![allow(unsafe_code)] // the counting global allocator (tests/support/counting_alloc.rs)
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod common;
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use common::sim::{Motion, Sim};
 use magyq::eval::FilterConfig;
 use magyq::sensors::ImuSample;
 
-struct CountingAlloc;
-
-static COUNT: AtomicUsize = AtomicUsize::new(0);
-
-thread_local! {
-    /// Only this thread's allocations are counted while it is set.
-    static ON: Cell<bool> = const { Cell::new(false) };
-}
-
-fn bump() {
-    if ON.try_with(Cell::get).unwrap_or(false) {
-        COUNT.fetch_add(1, Ordering::Relaxed);
-    }
-}
-
-unsafe impl GlobalAlloc for CountingAlloc {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        bump();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        bump();
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        bump();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: CountingAlloc = CountingAlloc;
-
-/// Allocations during `f`, on this thread.
-fn allocations(f: impl FnOnce()) -> usize {
-    ON.with(|t| t.set(true));
-    let before = COUNT.load(Ordering::SeqCst);
-    f();
-    let n = COUNT.load(Ordering::SeqCst) - before;
-    ON.with(|t| t.set(false));
-    n
-}
+#[path = "support/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::allocations;
 
 #[test]
 fn baseline_steps_do_not_allocate() {

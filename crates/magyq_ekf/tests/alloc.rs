@@ -1,51 +1,17 @@
 //! Zero heap allocations per predict/update after `Ekf::new`.
-#![allow(unsafe_code)] // the counting global allocator needs `unsafe impl GlobalAlloc`
+#![allow(unsafe_code)] // the counting global allocator (tests/support/counting_alloc.rs)
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: failing loudly is the point
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::Ordering;
 
 use magyq_ekf::{
     BlockKind, Ekf, MatWriter, MeasurementModel, ModelError, ProcessModel, Refusal, StateLayout,
     UpdateOutcome, UpdateReport,
 };
 
-struct Counting;
-
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-thread_local! {
-    /// Only allocations of threads that set this are counted (not the test harness's).
-    static TRACKED: Cell<bool> = const { Cell::new(false) };
-}
-
-fn count() {
-    if TRACKED.try_with(Cell::get).unwrap_or(false) {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-    }
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        count();
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+#[path = "../../../tests/support/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::{ALLOCS, TRACKED};
 
 /// Gyro-like process: rotates the quaternions a little, F = I + small, Q diagonal.
 struct Process {

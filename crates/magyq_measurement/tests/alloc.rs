@@ -1,11 +1,10 @@
 //! No heap allocation in `measure()` of the four updates or in `push()` of the field detectors.
-#![allow(unsafe_code)] // the counting global allocator needs `unsafe impl GlobalAlloc`
+#![allow(unsafe_code)] // the counting global allocator (tests/support/counting_alloc.rs)
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod common;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::Ordering;
 
 use common::magyq_layout;
 use magyq_ekf::{Ekf, UpdateOutcome};
@@ -20,30 +19,9 @@ use magyq_sensors::{
 use magyq_spec::KeyPath;
 use nalgebra::Vector3;
 
-struct Counting;
-
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+#[path = "../../../tests/support/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::{ALLOCS, TRACKED};
 
 #[test]
 fn updates_and_detectors_do_not_allocate_per_sample() {
@@ -78,6 +56,7 @@ fn updates_and_detectors_do_not_allocate_per_sample() {
     let mut previous: Option<ImuSample> = None;
     let (mut mag_since, mut acc_since): (Option<SinceReading>, Option<SinceReading>) = (None, None);
     let mut applied = [0usize; 4];
+    TRACKED.with(|t| t.set(true));
     let before = ALLOCS.load(Ordering::Relaxed);
     for i in 0..200i64 {
         let sample = ImuSample {
@@ -129,6 +108,7 @@ fn updates_and_detectors_do_not_allocate_per_sample() {
         previous = Some(sample);
     }
     let allocs = ALLOCS.load(Ordering::Relaxed) - before;
+    TRACKED.with(|t| t.set(false));
     assert_eq!(allocs, 0, "heap allocations in measure()/push()");
     // 150 epochs in a period, every other one with a magnetometer reading
     assert!(applied.iter().all(|&n| n > 70), "every update ran: {applied:?}");
