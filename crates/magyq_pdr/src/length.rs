@@ -1,4 +1,4 @@
-//! Step length, paper Eq 47 (`docs/math.md` §9), and its least-squares calibration.
+//! Step length, paper Eq 47 (spec §9, the paper's §7), and its least-squares calibration.
 //!
 //! `s = h · (a · f_step + b) + c` with `h` the walker's height (m), `f_step` the step frequency
 //! (Hz), `a` (s), `b` (1) and `c` (m) per walker (Renaudin & Combettes 2014 §7, after their
