@@ -94,9 +94,10 @@ pub fn join_normalised(from: &str, reference: &str) -> String {
 }
 
 /// Follows the `extends` chain of `text` (read from `file`) with `load`; None when the config
-/// names no base (then its own text is the config, with exact error lines).
+/// names no base or is not TOML (then its own text is the config, with exact error lines).
 pub fn resolve(text: &str, file: &str, load: &Loader<'_>) -> Result<Option<Resolved>, ConfigError> {
-    let mut table = parse_table(text, file)?;
+    // malformed TOML: the config parser reports it, at its line, as for any config
+    let Ok(mut table) = toml::from_str::<Table>(text) else { return Ok(None) };
     if !table.contains_key(EXTENDS) {
         return Ok(None);
     }

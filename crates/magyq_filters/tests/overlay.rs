@@ -170,3 +170,18 @@ fn the_disk_loader_reads_the_base_beside_the_config() {
     });
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn malformed_toml_is_reported_as_before_and_a_malformed_base_at_its_line() {
+    let load = files(vec![("c/base.toml", "name = \"b\"\n[filter\nkind = 1\n".to_owned())]);
+    // the config itself: the parser's error at its line, whether or not it would extend
+    let e = FilterConfig::from_toml_str_with("name = \"x\"\nfilter = [\n", "c/x.toml", &load)
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("c/x.toml:"), "{e}");
+    // a base that is not TOML: its own file and line
+    let e = FilterConfig::from_toml_str_with("extends = \"base.toml\"\n", "c/x.toml", &load)
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("c/base.toml:2:"), "{e}");
+}
