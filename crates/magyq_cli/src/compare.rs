@@ -1,6 +1,6 @@
 //! `magyq compare`: every config on every recording, one table.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use magyq_eval::collect_recordings;
 use magyq_eval::compare::{CompareOptions, CompareReport, compare};
@@ -78,14 +78,7 @@ pub(crate) fn run(args: &CompareArgs) -> Result<(), CliError> {
         return run_shard(args, shard, &configs, &recordings, mapping.file.clone());
     }
     crate::fixed_cv::check(args.cv, recordings.len())?;
-    let mut outputs = Outputs::new(args.quiet);
-    json_out::declare(&mut outputs, args.json.as_deref())?;
-    let inputs: Vec<PathBuf> = recording_files(&recordings)
-        .map(PathBuf::from)
-        .chain(config_files(&configs))
-        .chain(mapping.file.clone())
-        .collect();
-    outputs.prepare(&inputs)?;
+    let outputs = prepare_outputs(args, &recordings, &configs, mapping.file.clone())?;
     let columns = configs.len() + references.len();
     let bar = RunBar::new((columns * recordings.len()) as u64, args.quiet);
     let opts = CompareOptions {
@@ -98,25 +91,55 @@ pub(crate) fn run(args: &CompareArgs) -> Result<(), CliError> {
     bar.finish();
     let metric = if args.tyrex_metric { Metric::Tyrex } else { Metric::Broad };
     let cv = args.cv.map(|k| fixed_cv(&report, k, args.seed, metric)).transpose()?;
-    let json = match &args.json {
+    emit(outputs, &report, cv.as_ref(), args.json.as_deref(), args.quiet)
+}
+
+/// The end of `compare` and `merge`: the JSON staged and committed with the other outputs, the
+/// table (and CV) printed unless the JSON goes to stdout, and the runs' failures as the error.
+fn emit(
+    mut outputs: Outputs,
+    report: &CompareReport,
+    cv: Option<&crate::fixed_cv::FixedCv>,
+    json: Option<&Path>,
+    quiet: bool,
+) -> Result<(), CliError> {
+    let text = match json {
         Some(target) => {
-            let text = report_json(&report, cv.as_ref(), outputs.stale_removed())?;
+            let text = report_json(report, cv, outputs.stale_removed())?;
             json_out::stage_or_hold(&mut outputs, Some(target), &text)?;
             Some(text)
         }
         None => None,
     };
     outputs.commit()?;
-    if !args.quiet && !is_stdout(args.json.as_deref()) {
-        print!("{}", compare_markdown(&report));
-        if let Some(cv) = &cv {
+    if !quiet && !is_stdout(json) {
+        print!("{}", compare_markdown(report));
+        if let Some(cv) = cv {
             print!("\n{}", crate::fixed_cv::markdown(cv));
         }
     }
-    if let Some(text) = &json {
-        json_out::print_if_stdout(args.json.as_deref(), text)?;
+    if let Some(text) = &text {
+        json_out::print_if_stdout(json, text)?;
     }
-    fail_on_errors(&report)
+    fail_on_errors(report)
+}
+
+/// The outputs of `compare` (its `--json`), checked against every input it reads.
+fn prepare_outputs(
+    args: &CompareArgs,
+    recordings: &[magyq_eval::Recording],
+    configs: &[magyq_eval::compare::ConfigEntry],
+    map_file: Option<PathBuf>,
+) -> Result<Outputs, CliError> {
+    let mut outputs = Outputs::new(args.quiet);
+    json_out::declare(&mut outputs, args.json.as_deref())?;
+    let inputs: Vec<PathBuf> = recording_files(recordings)
+        .map(PathBuf::from)
+        .chain(config_files(configs))
+        .chain(map_file)
+        .collect();
+    outputs.prepare(&inputs)?;
+    Ok(outputs)
 }
 
 /// The JSON of a comparison (`compare --json`, and `merge --json` of its shards).
@@ -149,14 +172,7 @@ fn run_shard(
     map_file: Option<PathBuf>,
 ) -> Result<(), CliError> {
     use magyq_eval::compare::{ConfigEntry, ConfigInfo};
-    let mut outputs = Outputs::new(args.quiet);
-    json_out::declare(&mut outputs, args.json.as_deref())?;
-    let inputs: Vec<PathBuf> = recording_files(recordings)
-        .map(PathBuf::from)
-        .chain(config_files(configs))
-        .chain(map_file)
-        .collect();
-    outputs.prepare(&inputs)?;
+    let mut outputs = prepare_outputs(args, recordings, configs, map_file)?;
     let columns = configs.len();
     let mut groups: Vec<(Vec<usize>, Vec<usize>)> = Vec::new();
     for r in 0..recordings.len() {
@@ -230,20 +246,5 @@ pub(crate) fn run_merge(args: &crate::shard::MergeArgs) -> Result<(), CliError> 
     let mut outputs = Outputs::new(args.quiet);
     json_out::declare(&mut outputs, args.json.as_deref())?;
     outputs.prepare(&args.parts)?;
-    let json = match &args.json {
-        Some(target) => {
-            let text = report_json(&report, None, outputs.stale_removed())?;
-            json_out::stage_or_hold(&mut outputs, Some(target), &text)?;
-            Some(text)
-        }
-        None => None,
-    };
-    outputs.commit()?;
-    if !args.quiet && !is_stdout(args.json.as_deref()) {
-        print!("{}", compare_markdown(&report));
-    }
-    if let Some(text) = &json {
-        json_out::print_if_stdout(args.json.as_deref(), text)?;
-    }
-    fail_on_errors(&report)
+    emit(outputs, &report, None, args.json.as_deref(), args.quiet)
 }

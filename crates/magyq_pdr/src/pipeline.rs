@@ -33,8 +33,8 @@ pub struct Pdr {
     offset_rad: f64,
     track: Track,
     hist_t: Box<[f64]>,
-    hist_heading: Box<[f64]>,
-    hist_heading_cos: Box<[f64]>,
+    hist_yaw_sin: Box<[f64]>,
+    hist_yaw_cos: Box<[f64]>,
     hist_len: usize,
     hist_head: usize,
     out: [PdrStep; crate::detector::MAX_CONFIRM_STEPS + 1],
@@ -56,8 +56,8 @@ impl Pdr {
             offset_rad: cfg.heading.offset_rad,
             track: Track::new(cfg.track.north_m, cfg.track.east_m),
             hist_t: vec![f64::NAN; HISTORY].into_boxed_slice(),
-            hist_heading: vec![f64::NAN; HISTORY].into_boxed_slice(),
-            hist_heading_cos: vec![f64::NAN; HISTORY].into_boxed_slice(),
+            hist_yaw_sin: vec![f64::NAN; HISTORY].into_boxed_slice(),
+            hist_yaw_cos: vec![f64::NAN; HISTORY].into_boxed_slice(),
             hist_len: 0,
             hist_head: 0,
             out: [PdrStep {
@@ -139,8 +139,8 @@ impl Pdr {
 
     fn remember(&mut self, t: f64, yaw_sin: f64, yaw_cos: f64) {
         self.hist_t[self.hist_head] = t;
-        self.hist_heading[self.hist_head] = yaw_sin;
-        self.hist_heading_cos[self.hist_head] = yaw_cos;
+        self.hist_yaw_sin[self.hist_head] = yaw_sin;
+        self.hist_yaw_cos[self.hist_head] = yaw_cos;
         self.hist_head = (self.hist_head + 1) % HISTORY;
         self.hist_len = (self.hist_len + 1).min(HISTORY);
     }
@@ -157,7 +157,7 @@ impl Pdr {
             }
         }
         let Some(i) = best else { return f64::NAN };
-        let yaw = self.hist_heading[i].atan2(self.hist_heading_cos[i]);
+        let yaw = self.hist_yaw_sin[i].atan2(self.hist_yaw_cos[i]);
         let alpha = self.misalignment.as_ref().map_or(0.0, Misalignment::alpha);
         wrap_pi(yaw + alpha + self.offset_rad)
     }
