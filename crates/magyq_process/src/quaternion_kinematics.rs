@@ -1,7 +1,8 @@
 //! MARG quaternion EKF process model, `kind = "quaternion_kinematics"` (Marins et al., IROS
 //! 2001 style): x = [q_b^n (4, additive error as MAGYQ's Eq 27), b_ω (3, rad/s)].
 //!
-//! q⁺ = q ⊗ exp((ω − b)·Ts) (Eqs 17–18 with the bias-corrected rate), b⁺ = b (Eq 15).
+//! The kinematics q̇ = ½ q ⊗ (0, ω − b) (Eq 10) over one period: q⁺ = q ⊗ exp((ω − b)·Ts)
+//! (Eqs 17–18 with the bias-corrected rate), b⁺ = b (Eq 15).
 //! Error transition (x = x̂ + δx, derivatives of the unnormalised product, as Eq 32):
 //!
 //! ```text
