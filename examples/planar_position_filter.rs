@@ -234,6 +234,7 @@ fn main() -> Result<(), EkfError> {
 }
 
 #[cfg(test)]
+#[allow(clippy::expect_used)] // tests: failing loudly is the point
 mod tests {
     use super::*;
     use magyq::ekf::numdiff::jacobian_central;

@@ -1,5 +1,6 @@
 //! The README and docs/ are plain Markdown whose relative links work: every linked file
 //! exists and every `#anchor` names a heading of its target.
+#![allow(clippy::expect_used)] // tests: failing loudly is the point
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -79,7 +80,9 @@ fn broken(md: &Path) -> Vec<String> {
     let dir = md.parent().expect("parent");
     let mut out = Vec::new();
     for link in links(&text) {
-        if link.starts_with("http://") || link.starts_with("https://") || link.starts_with("mailto:")
+        if link.starts_with("http://")
+            || link.starts_with("https://")
+            || link.starts_with("mailto:")
         {
             continue;
         }

@@ -1,5 +1,6 @@
 //! docs/equations.md stays true: every paper equation has a row, and every row's file exists,
 //! defines the named items and cites the equation.
+#![allow(clippy::expect_used)] // tests: failing loudly is the point
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
