@@ -195,7 +195,7 @@ fn walk(offset_rad: f64, fix_every: usize, seed: u64) -> Result<Outcome, EkfErro
                 dr[0] += step.length_m * step.heading_rad.cos();
                 dr[1] += step.length_m * step.heading_rad.sin();
                 ekf.predict(&mut steps, &step)?;
-                if k % fix_every == 0 {
+                if k.is_multiple_of(fix_every) {
                     let blunder = if k == 5 * fix_every { 30.0 } else { 0.0 };
                     let fix = Fix {
                         north_m: truth[0] + 1.5 * rng.sample() + blunder,
