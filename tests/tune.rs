@@ -241,6 +241,63 @@ fn tune_end_to_end_with_two_fold_cv_and_a_resumed_state() {
 }
 
 #[test]
+fn three_tune_shards_merged_equal_the_unsharded_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let (spec, data) = tune_setup(dir.path());
+    let base = || {
+        let mut c = magyq();
+        c.arg("tune").arg("--search").arg(&spec).args(["--dataset", "broad", "--path"]);
+        c.arg(&data).args(["--cv", "2", "--seed", "3", "--quiet"]);
+        c
+    };
+    let read = |p: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+    };
+    let whole = dir.path().join("whole");
+    base().arg("--out").arg(&whole).assert().success();
+    let mut parts = Vec::new();
+    for i in 0..3 {
+        let part = dir.path().join(format!("part{i}.json"));
+        let out = dir.path().join(format!("shard{i}"));
+        base()
+            .args(["--shard", &format!("{i}/3"), "--state"])
+            .arg(&part)
+            .arg("--out")
+            .arg(&out)
+            .assert()
+            .success();
+        assert!(part.exists() && !out.exists(), "a shard writes its state only");
+        parts.push(part);
+    }
+    let merged = dir.path().join("merged");
+    base().arg("--merge-states").args(&parts).arg("--out").arg(&merged).assert().success();
+    let (a, b) = (read(&whole.join("report.json")), read(&merged.join("report.json")));
+    assert_eq!(b["timing"]["evaluated"], 0, "the merge evaluates nothing");
+    let strip = |v: serde_json::Value| {
+        let mut v = without_timing(v);
+        v.as_object_mut().unwrap().remove("tuned_config");
+        v
+    };
+    assert_eq!(strip(a), strip(b));
+    assert_eq!(
+        std::fs::read_to_string(whole.join("tuned.toml")).unwrap(),
+        std::fs::read_to_string(merged.join("tuned.toml")).unwrap()
+    );
+    // without one shard the merge fails and says why
+    let e = base()
+        .arg("--merge-states")
+        .args(&parts[..2])
+        .arg("--out")
+        .arg(dir.path().join("partial"))
+        .assert()
+        .failure();
+    let err = String::from_utf8_lossy(&e.get_output().stderr).to_string();
+    assert!(err.contains("shard"), "{err}");
+    // a shard needs a state file to write to
+    base().args(["--shard", "0/3"]).assert().code(2);
+}
+
+#[test]
 fn cv_with_more_folds_than_recordings_is_a_usage_error() {
     let dir = tempfile::tempdir().unwrap();
     let (spec, data) = tune_setup(dir.path());

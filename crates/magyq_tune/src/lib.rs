@@ -24,6 +24,9 @@ pub mod state;
 
 pub use error::TuneError;
 pub use objective::{DatasetRecordings, FilterObjective, Objective, RecordingInfo, RunScore};
-pub use protocol::{DatasetWeight, NoProgress, Search, TuneProgress, TuneReport, run_protocol};
+pub use protocol::{
+    DatasetWeight, NoProgress, ProtocolShard, Search, ShardSummary, TuneProgress, TuneReport,
+    run_protocol, run_protocol_shard,
+};
 pub use spec::SearchSpec;
 pub use state::Store;

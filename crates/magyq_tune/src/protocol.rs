@@ -218,16 +218,53 @@ pub struct TuneReport {
     pub timing: Timing,
 }
 
-/// Runs the whole protocol.
-pub fn run_protocol(
+/// One task of a sharded protocol: shard `index` of `count` runs unit u when
+/// u mod count = index, unit 0 being the in-sample tuning with its sensitivity draws and unit f
+/// (1..=K) the tuning on fold f's training set with its held-out score. The base score, which
+/// every unit needs, is computed by every shard.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ProtocolShard {
+    /// 0-based index.
+    pub index: usize,
+    /// Number of shards (≥ 1).
+    pub count: usize,
+}
+
+impl ProtocolShard {
+    /// Shard `index` of `count`.
+    pub fn new(index: usize, count: usize) -> Result<Self, TuneError> {
+        if count == 0 || index >= count {
+            return Err(TuneError::Data(format!(
+                "shard {index}/{count}: the index must be below the count (0-based)"
+            )));
+        }
+        Ok(Self { index, count })
+    }
+
+    fn runs(&self, unit: usize) -> bool {
+        unit % self.count == self.index
+    }
+}
+
+/// What one shard ran (its evaluations are in its state file).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ShardSummary {
+    /// The units run: `in-sample` (with the sensitivity draws), `fold F`.
+    pub units: Vec<String>,
+    /// New evaluations.
+    pub evaluated: usize,
+    /// Evaluations replayed from the state.
+    pub replayed: usize,
+}
+
+/// The recordings' dataset indices and the fold of each (with `cv`), checked.
+fn prepare(
     search: &Search,
     datasets: &[DatasetWeight],
     cv: Option<usize>,
     seed: u64,
     objective: &dyn Objective,
-    store: &mut Store,
-    progress: &dyn TuneProgress,
-) -> Result<TuneReport, TuneError> {
+) -> Result<(Vec<usize>, Option<Vec<usize>>), TuneError> {
     let recs = objective.recordings();
     let group: Vec<usize> = recs
         .iter()
@@ -250,31 +287,31 @@ pub fn run_protocol(
         ));
     }
     let folds = cv.map(|k| assign_folds(&group, k, seed)).transpose()?;
-    let mut ev = Evaluator {
-        objective,
-        store,
-        progress,
-        datasets,
-        group: &group,
-        seen: HashSet::new(),
-        evaluated: 0,
-        replayed: 0,
-        seconds: 0.0,
-        failed_runs: 0,
-        failures: Vec::new(),
-    };
+    Ok((group, folds))
+}
+
+/// Runs the whole protocol.
+pub fn run_protocol(
+    search: &Search,
+    datasets: &[DatasetWeight],
+    cv: Option<usize>,
+    seed: u64,
+    objective: &dyn Objective,
+    store: &mut Store,
+    progress: &dyn TuneProgress,
+) -> Result<TuneReport, TuneError> {
+    let (group, folds) = prepare(search, datasets, cv, seed, objective)?;
+    let recs = objective.recordings();
+    let mut ev = Evaluator::new(objective, store, progress, datasets, &group);
     let all: Vec<usize> = (0..recs.len()).collect();
-    let o = &search.optimiser;
     let k = cv.unwrap_or(0);
-    let draws = search.sensitivity.draws;
+    let n = search.base.len();
 
     progress.phase("base", 1);
     let base_scores = ev.scores("all", &all, &search.base)?;
     let base = ev.score(&all, &base_scores);
 
-    progress.phase("in-sample", o.max_evaluations);
-    let in_sample = ev.tune(search, "all", &all)?;
-    let in_scores = ev.scores("all", &all, &in_sample.values)?;
+    let (in_sample, in_scores, sensitivity) = ev.in_sample_unit(search, seed, &all)?;
 
     let mut held = vec![None; recs.len()];
     let cv_report = match &folds {
@@ -282,23 +319,11 @@ pub fn run_protocol(
         Some(fold_of) => {
             let mut reports = Vec::new();
             for f in 0..k {
-                let train: Vec<usize> = all.iter().copied().filter(|&i| fold_of[i] != f).collect();
-                let test: Vec<usize> = all.iter().copied().filter(|&i| fold_of[i] == f).collect();
-                progress.phase(&format!("fold {}/{k}", f + 1), o.max_evaluations + 1);
-                let tuning = ev.tune(search, &format!("train {}", f + 1), &train)?;
-                let scores = ev.scores(&format!("held-out {}", f + 1), &test, &tuning.values)?;
+                let (report, test, scores) = ev.fold_unit(search, f, k, fold_of, &base_scores)?;
                 for (&i, s) in test.iter().zip(&scores) {
                     held[i] = Some(s.score);
                 }
-                let base_test: Vec<RunScore> =
-                    test.iter().map(|&i| base_scores[i].clone()).collect();
-                reports.push(FoldReport {
-                    fold: f + 1,
-                    recordings: test.iter().map(|&i| recs[i].name.clone()).collect(),
-                    held_out: ev.score(&test, &scores),
-                    base: ev.score(&test, &base_test),
-                    tuning,
-                });
+                reports.push(report);
             }
             let held_scores: Vec<RunScore> = held
                 .iter()
@@ -308,27 +333,6 @@ pub fn run_protocol(
             score.failed_runs = reports.iter().map(|r| r.held_out.failed_runs).sum();
             Some(CvReport { k, folds: reports, score })
         }
-    };
-
-    let sensitivity = if draws == 0 {
-        None
-    } else {
-        progress.phase("sensitivity", draws);
-        let s = search.sensitivity.spread;
-        let mut rng = Uniform::new(seed, Stream::Sensitivity);
-        let mut objectives = Vec::new();
-        let mut factors = Vec::new();
-        for _ in 0..draws {
-            let f: Vec<f64> = (0..n).map(|_| 1.0 - s + 2.0 * s * rng.unit()).collect();
-            let values: Vec<f64> = in_sample.values.iter().zip(&f).map(|(v, f)| v * f).collect();
-            let scores = ev.scores("all", &all, &values)?;
-            objectives.push(ev.score(&all, &scores).objective);
-            factors.push(f);
-        }
-        let min = objectives.iter().copied().fold(f64::INFINITY, f64::min);
-        let max = objectives.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let mean = objectives.iter().sum::<f64>() / draws as f64;
-        Some(Sensitivity { draws, spread: s, min, mean, max, objectives, factors })
     };
 
     let recordings = recs
@@ -376,6 +380,40 @@ pub fn run_protocol(
     })
 }
 
+/// Runs the units of one shard of the protocol ([`ProtocolShard`]), storing their evaluations.
+/// The report is then built by [`run_protocol`] on a store merged from every shard's state
+/// ([`Store::merge`]), which replays them all.
+#[allow(clippy::too_many_arguments)] // the arguments of run_protocol and the shard
+pub fn run_protocol_shard(
+    search: &Search,
+    datasets: &[DatasetWeight],
+    cv: Option<usize>,
+    seed: u64,
+    objective: &dyn Objective,
+    store: &mut Store,
+    progress: &dyn TuneProgress,
+    shard: ProtocolShard,
+) -> Result<ShardSummary, TuneError> {
+    let (group, folds) = prepare(search, datasets, cv, seed, objective)?;
+    let mut ev = Evaluator::new(objective, store, progress, datasets, &group);
+    let all: Vec<usize> = (0..objective.recordings().len()).collect();
+    let k = cv.unwrap_or(0);
+    progress.phase("base", 1);
+    let base_scores = ev.scores("all", &all, &search.base)?;
+    let mut units = Vec::new();
+    if shard.runs(0) {
+        ev.in_sample_unit(search, seed, &all)?;
+        units.push("in-sample".to_owned());
+    }
+    if let Some(fold_of) = &folds {
+        for f in (0..k).filter(|f| shard.runs(f + 1)) {
+            ev.fold_unit(search, f, k, fold_of, &base_scores)?;
+            units.push(format!("fold {}", f + 1));
+        }
+    }
+    Ok(ShardSummary { units, evaluated: ev.evaluated, replayed: ev.replayed })
+}
+
 struct Evaluator<'a> {
     objective: &'a dyn Objective,
     store: &'a mut Store,
@@ -390,7 +428,91 @@ struct Evaluator<'a> {
     failures: Vec<String>,
 }
 
-impl Evaluator<'_> {
+impl<'a> Evaluator<'a> {
+    fn new(
+        objective: &'a dyn Objective,
+        store: &'a mut Store,
+        progress: &'a dyn TuneProgress,
+        datasets: &'a [DatasetWeight],
+        group: &'a [usize],
+    ) -> Self {
+        Self {
+            objective,
+            store,
+            progress,
+            datasets,
+            group,
+            seen: HashSet::new(),
+            evaluated: 0,
+            replayed: 0,
+            seconds: 0.0,
+            failed_runs: 0,
+            failures: Vec::new(),
+        }
+    }
+
+    /// Unit 0: tuned on all recordings, their scores there, and the sensitivity draws.
+    fn in_sample_unit(
+        &mut self,
+        search: &Search,
+        seed: u64,
+        all: &[usize],
+    ) -> Result<(Tuning, Vec<RunScore>, Option<Sensitivity>), TuneError> {
+        self.progress.phase("in-sample", search.optimiser.max_evaluations);
+        let in_sample = self.tune(search, "all", all)?;
+        let in_scores = self.scores("all", all, &in_sample.values)?;
+        let draws = search.sensitivity.draws;
+        if draws == 0 {
+            return Ok((in_sample, in_scores, None));
+        }
+        self.progress.phase("sensitivity", draws);
+        let s = search.sensitivity.spread;
+        let mut rng = Uniform::new(seed, Stream::Sensitivity);
+        let mut objectives = Vec::new();
+        let mut factors = Vec::new();
+        for _ in 0..draws {
+            let f: Vec<f64> =
+                (0..search.base.len()).map(|_| 1.0 - s + 2.0 * s * rng.unit()).collect();
+            let values: Vec<f64> = in_sample.values.iter().zip(&f).map(|(v, f)| v * f).collect();
+            let scores = self.scores("all", all, &values)?;
+            objectives.push(self.score(all, &scores).objective);
+            factors.push(f);
+        }
+        let min = objectives.iter().copied().fold(f64::INFINITY, f64::min);
+        let max = objectives.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let mean = objectives.iter().sum::<f64>() / draws as f64;
+        let sensitivity = Sensitivity { draws, spread: s, min, mean, max, objectives, factors };
+        Ok((in_sample, in_scores, Some(sensitivity)))
+    }
+
+    /// Unit f + 1: tuned on fold f's training set, scored on the fold; returns the fold's
+    /// report, its recordings and their held-out scores.
+    fn fold_unit(
+        &mut self,
+        search: &Search,
+        f: usize,
+        k: usize,
+        fold_of: &[usize],
+        base_scores: &[RunScore],
+    ) -> Result<(FoldReport, Vec<usize>, Vec<RunScore>), TuneError> {
+        let all = 0..fold_of.len();
+        let train: Vec<usize> = all.clone().filter(|&i| fold_of[i] != f).collect();
+        let test: Vec<usize> = all.filter(|&i| fold_of[i] == f).collect();
+        self.progress.phase(&format!("fold {}/{k}", f + 1), search.optimiser.max_evaluations + 1);
+        let tuning = self.tune(search, &format!("train {}", f + 1), &train)?;
+        let scores = self.scores(&format!("held-out {}", f + 1), &test, &tuning.values)?;
+        let base_test: Vec<RunScore> = test.iter().map(|&i| base_scores[i].clone()).collect();
+        let recs = self.objective.recordings();
+        let report = FoldReport {
+            fold: f + 1,
+            recordings: test.iter().map(|&i| recs[i].name.clone()).collect(),
+            held_out: self.score(&test, &scores),
+            base: self.score(&test, &base_test),
+            tuning,
+        };
+        Ok((report, test, scores))
+    }
+
     /// Per-recording scores of `values` on `subset` (named `name` in the state file).
     fn scores(
         &mut self,
@@ -404,6 +526,14 @@ impl Evaluator<'_> {
             Some(e) if e.scores.len() == subset.len() => {
                 let s = e.scores.into_iter().map(|s| RunScore { score: s.score, error: s.error });
                 (s.collect::<Vec<_>>(), true)
+            }
+            _ if self.store.is_sealed() => {
+                return Err(TuneError::State {
+                    file: "the merged shard states".into(),
+                    reason: format!(
+                        "no evaluation of `{name}` at {values:?}: a shard's state is missing, or a shard ran with other arguments or was interrupted"
+                    ),
+                });
             }
             _ => {
                 let t0 = Instant::now();

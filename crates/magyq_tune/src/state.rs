@@ -78,6 +78,8 @@ pub struct Store {
     digest: String,
     evaluations: Vec<StoredEval>,
     index: HashMap<(String, Vec<u64>), usize>,
+    /// Merged from shard states: replays only, evaluates nothing.
+    sealed: bool,
 }
 
 fn key(subset: &str, values: &[f64]) -> (String, Vec<u64>) {
@@ -87,7 +89,13 @@ fn key(subset: &str, values: &[f64]) -> (String, Vec<u64>) {
 impl Store {
     /// A store without a file.
     pub fn in_memory() -> Self {
-        Self { path: None, digest: String::new(), evaluations: Vec::new(), index: HashMap::new() }
+        Self {
+            path: None,
+            digest: String::new(),
+            evaluations: Vec::new(),
+            index: HashMap::new(),
+            sealed: false,
+        }
     }
 
     /// Opens (or starts) the state file `path` for a run with `digest`.
@@ -126,6 +134,53 @@ impl Store {
             store.evaluations.push(e);
         }
         Ok(store)
+    }
+
+    /// The union of the shard states `parts` of one run (each with `digest`), in memory and
+    /// sealed: a protocol on it replays every evaluation and refuses to compute one that no
+    /// part holds. Two parts holding the same evaluation must agree bit for bit.
+    pub fn merge(parts: &[PathBuf], digest: &str) -> Result<Self, TuneError> {
+        if parts.is_empty() {
+            return Err(TuneError::Data("no shard state to merge".into()));
+        }
+        let mut out = Self { digest: digest.to_owned(), sealed: true, ..Self::in_memory() };
+        for part in parts {
+            if !part.exists() {
+                return Err(TuneError::State {
+                    file: part.display().to_string(),
+                    reason: "no such shard state".into(),
+                });
+            }
+            let one = Self::open(part.clone(), digest)?;
+            for e in one.evaluations {
+                let k = key(&e.subset, &e.values);
+                match out.index.get(&k).map(|&i| &out.evaluations[i]) {
+                    Some(prev) => {
+                        let same = prev.scores.len() == e.scores.len()
+                            && prev.scores.iter().zip(&e.scores).all(|(a, b)| a.bits == b.bits);
+                        if !same {
+                            return Err(TuneError::State {
+                                file: part.display().to_string(),
+                                reason: format!(
+                                    "`{}` at {:?} scores differently in another part",
+                                    e.subset, e.values
+                                ),
+                            });
+                        }
+                    }
+                    None => {
+                        out.index.insert(k, out.evaluations.len());
+                        out.evaluations.push(e);
+                    }
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// True for a store merged from shard states (replay only).
+    pub fn is_sealed(&self) -> bool {
+        self.sealed
     }
 
     /// The stored evaluation of `values` on `subset`.

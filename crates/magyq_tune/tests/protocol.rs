@@ -7,8 +7,8 @@ use magyq_tune::optimise::Settings;
 use magyq_tune::space::Range;
 use magyq_tune::spec::SensitivitySettings;
 use magyq_tune::{
-    DatasetWeight, NoProgress, Objective, RecordingInfo, RunScore, Search, Store, TuneError,
-    TuneReport, run_protocol,
+    DatasetWeight, NoProgress, Objective, ProtocolShard, RecordingInfo, RunScore, Search, Store,
+    TuneError, TuneReport, run_protocol, run_protocol_shard,
 };
 
 /// Recording r scores 1 + Σᵢ (ln xᵢ − ln tᵣᵢ)²: the mean over a set of recordings is smallest
@@ -188,4 +188,43 @@ fn more_folds_than_recordings_is_a_clear_error() {
     .unwrap_err();
     assert!(e.to_string().contains("only 5 recordings"), "{e}");
     assert_eq!(obj.calls.load(Ordering::SeqCst), 0, "checked before any evaluation");
+}
+
+#[test]
+fn three_shards_merged_give_the_unsharded_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let obj = Bowls::new();
+    let whole = run(&obj, 40, &mut Store::in_memory()).unwrap();
+    let mut parts = Vec::new();
+    let mut units = Vec::new();
+    for i in 0..3 {
+        let path = dir.path().join(format!("shard{i}.json"));
+        let mut store = Store::open(path.clone(), "d").unwrap();
+        let shard = ProtocolShard::new(i, 3).unwrap();
+        let s = &search(40);
+        let summary =
+            run_protocol_shard(s, &weights(), Some(3), 11, &obj, &mut store, &NoProgress, shard)
+                .unwrap();
+        assert!(summary.evaluated > 0, "shard {i}: {summary:?}");
+        units.extend(summary.units);
+        parts.push(path);
+    }
+    units.sort();
+    assert_eq!(units, ["fold 1", "fold 2", "fold 3", "in-sample"], "every unit once");
+    // the merge replays every evaluation and computes none
+    let calls = obj.calls.load(Ordering::SeqCst);
+    let mut merged = Store::merge(&parts, "d").unwrap();
+    let mut again = run(&obj, 40, &mut merged).unwrap();
+    assert_eq!(obj.calls.load(Ordering::SeqCst), calls, "nothing evaluated by the merge");
+    assert_eq!(again.timing.evaluated, 0);
+    again.timing = whole.timing.clone();
+    assert_eq!(again, whole);
+    // a missing part is named, not silently evaluated
+    let mut partial = Store::merge(&parts[..2], "d").unwrap();
+    let e = run(&obj, 40, &mut partial).unwrap_err().to_string();
+    assert!(e.contains("merged shard states") && e.contains("missing"), "{e}");
+    assert_eq!(obj.calls.load(Ordering::SeqCst), calls);
+    // parts of another run are refused
+    assert!(Store::merge(&parts, "other").is_err());
+    assert!(ProtocolShard::new(3, 3).is_err() && ProtocolShard::new(0, 0).is_err());
 }

@@ -10,7 +10,8 @@ use std::time::Instant;
 
 use clap::Parser;
 use magyq_tune::{
-    DatasetRecordings, DatasetWeight, FilterObjective, SearchSpec, Store, TuneError, run_protocol,
+    DatasetRecordings, DatasetWeight, FilterObjective, ProtocolShard, SearchSpec, Store, TuneError,
+    run_protocol, run_protocol_shard,
 };
 
 use crate::CliError;
@@ -41,6 +42,15 @@ pub struct TuneArgs {
     /// Resumable state (JSON): evaluated points are saved and, on a rerun, replayed.
     #[arg(long)]
     pub state: Option<PathBuf>,
+    /// Run only shard I of N (0 ≤ I < N) of the protocol's independent units (unit 0: the
+    /// in-sample tuning and its sensitivity; unit f: fold f) into `--state`, and write nothing
+    /// else; `--merge-states` then builds the report of the unsharded run from the N states.
+    #[arg(long, requires = "state")]
+    pub shard: Option<crate::shard::Shard>,
+    /// Build the report from the state files of `--shard I/N` runs (same arguments otherwise),
+    /// replaying every evaluation and computing none (a missing shard is an error).
+    #[arg(long, num_args = 1.., conflicts_with_all = ["state", "shard"])]
+    pub merge_states: Vec<PathBuf>,
     /// Output folder for report.md, report.json and tuned.toml.
     #[arg(long, default_value = "magyq-tune")]
     pub out: PathBuf,
@@ -142,6 +152,8 @@ pub(crate) fn run_from_eval(args: &EvalArgs, spec: &Path) -> Result<(), CliError
         cv: args.cv,
         seed: args.seed,
         state: None,
+        shard: None,
+        merge_states: Vec::new(),
         out: args.out.clone(),
         json: args.json.clone(),
         quiet: args.quiet,
@@ -197,19 +209,36 @@ pub(crate) fn run(args: &TuneArgs) -> Result<(), CliError> {
         spec.base_file
     ));
 
+    let digest = {
+        let names: Vec<&str> =
+            magyq_tune::Objective::recordings(&objective).iter().map(|r| r.name.as_str()).collect();
+        let (cv, seed, samples) =
+            (format!("{:?}", args.cv), args.seed.to_string(), objective.samples().to_string());
+        let mut parts = vec![spec.text.as_str(), spec.base_text.as_str(), &cv, &seed, &samples];
+        parts.extend(weights.iter().map(|w| w.name.as_str()));
+        parts.extend(names);
+        magyq_tune::state::digest(&parts)
+    };
+    for part in &args.merge_states {
+        if !crate::outputs::has_extension(part, &["json"]) {
+            return Err(CliError::config(anyhow::anyhow!(
+                "--merge-states {}: a tune state is JSON (*.json)",
+                part.display()
+            )));
+        }
+    }
     let mut store = match &args.state {
+        _ if !args.merge_states.is_empty() => {
+            let store = Store::merge(&args.merge_states, &digest).map_err(tune_err)?;
+            say(format!(
+                "tune: {} evaluations from {} shard states to replay",
+                store.len(),
+                args.merge_states.len()
+            ));
+            store
+        }
         None => Store::in_memory(),
         Some(p) => {
-            let names: Vec<&str> = magyq_tune::Objective::recordings(&objective)
-                .iter()
-                .map(|r| r.name.as_str())
-                .collect();
-            let (cv, seed, samples) =
-                (format!("{:?}", args.cv), args.seed.to_string(), objective.samples().to_string());
-            let mut parts = vec![spec.text.as_str(), spec.base_text.as_str(), &cv, &seed, &samples];
-            parts.extend(weights.iter().map(|w| w.name.as_str()));
-            parts.extend(names);
-            let digest = magyq_tune::state::digest(&parts);
             let store = Store::open(p.clone(), &digest).map_err(tune_err)?;
             if !store.is_empty() {
                 say(format!("tune: {} evaluations in {} to replay", store.len(), p.display()));
@@ -219,6 +248,21 @@ pub(crate) fn run(args: &TuneArgs) -> Result<(), CliError> {
     };
     let search = spec.search();
     let bar = bar::TuneBar::new(&search, args.cv, args.quiet);
+    if let Some(shard) = args.shard {
+        let shard = ProtocolShard::new(shard.index, shard.count).map_err(tune_err)?;
+        let (cv, seed) = (args.cv, args.seed);
+        let summary =
+            run_protocol_shard(&search, &weights, cv, seed, &objective, &mut store, &bar, shard);
+        bar.finish();
+        let summary = summary.map_err(tune_err)?;
+        let units = if summary.units.is_empty() { "none".into() } else { summary.units.join(", ") };
+        let state = args.state.as_deref().map_or_else(String::new, |p| p.display().to_string());
+        say(format!(
+            "tune shard {}/{}: units {units}; {} evaluated, {} replayed, in {state}",
+            shard.index, shard.count, summary.evaluated, summary.replayed
+        ));
+        return Ok(());
+    }
     let report = run_protocol(&search, &weights, args.cv, args.seed, &objective, &mut store, &bar);
     bar.finish();
     let report = report.map_err(tune_err)?;
