@@ -35,7 +35,7 @@ impl Ekf {
 
     /// Propagations in which the variance ceiling shrank the propagated covariance.
     pub fn variance_capped(&self) -> u64 {
-        self.capped
+        self.state.capped
     }
 
     /// Rewrites F's block rows and Q for the ceiling when the propagated block would pass it;
@@ -49,15 +49,15 @@ impl Ekf {
             for j in 0..n {
                 let mut acc = 0.0;
                 for k in 0..n {
-                    acc += self.f[at(o + r, k)] * self.p[at(k, j)];
+                    acc += self.ws.f[at(o + r, k)] * self.state.p[at(k, j)];
                 }
-                self.kb[r * ld + j] = acc;
+                self.ws.kb[r * ld + j] = acc;
             }
         }
         let b = Matrix3::from_fn(|r, s| {
-            let w = &self.kb[r * ld..r * ld + n];
-            let fp: f64 = w.iter().enumerate().map(|(j, &wj)| wj * self.f[at(o + s, j)]).sum();
-            fp + self.q[at(o + r, o + s)]
+            let w = &self.ws.kb[r * ld..r * ld + n];
+            let fp: f64 = w.iter().enumerate().map(|(j, &wj)| wj * self.ws.f[at(o + s, j)]).sum();
+            fp + self.ws.q[at(o + r, o + s)]
         });
         let b = 0.5 * (b + b.transpose());
         if !b.iter().all(|v| v.is_finite()) || (0..3).all(|i| b[(i, i)] <= c) {
@@ -69,25 +69,25 @@ impl Ekf {
         }
         let s = eig.eigenvalues.map(|l| if l > c { (c / l).sqrt() } else { 1.0 });
         let t = eig.eigenvectors * Matrix3::from_diagonal(&s) * eig.eigenvectors.transpose();
-        left_multiply_rows(&mut self.f, ld, n, o, &t);
+        left_multiply_rows(&mut self.ws.f, ld, n, o, &t);
         // Q ← T̃ Q T̃ᵀ: rows of the block, then its columns (Q symmetric, T symmetric)
-        left_multiply_rows(&mut self.q, ld, n, o, &t);
+        left_multiply_rows(&mut self.ws.q, ld, n, o, &t);
         for i in (0..n).filter(|i| !(o..o + 3).contains(i)) {
             for r in 0..3 {
-                self.q[at(i, o + r)] = self.q[at(o + r, i)];
+                self.ws.q[at(i, o + r)] = self.ws.q[at(o + r, i)];
             }
         }
-        let qb = Matrix3::from_fn(|r, s| self.q[at(o + r, o + s)]) * t;
+        let qb = Matrix3::from_fn(|r, s| self.ws.q[at(o + r, o + s)]) * t;
         for r in 0..3 {
             for s in 0..3 {
                 let v = 0.5 * (qb[(r, s)] + qb[(s, r)]);
-                self.q[at(o + r, o + s)] = v;
+                self.ws.q[at(o + r, o + s)] = v;
             }
         }
         let rows = 0b111u64 << o;
         *marked |= rows;
         *q_rows |= rows;
-        self.capped += 1;
+        self.state.capped += 1;
     }
 }
 

@@ -33,13 +33,13 @@ impl Ekf {
         let set = |j: usize| j < 64 && mask & (1 << j) != 0;
         let keep = (1.0 - gain) * (1.0 - gain);
         for j in (0..self.n).filter(|&j| set(j)) {
-            self.dx[j] *= gain;
+            self.ws.dx[j] *= gain;
             for i in (0..self.n).filter(|&i| set(i)) {
                 let k = j * n4 + i;
-                self.pw[k] = if gain == 0.0 {
-                    self.p[k]
+                self.ws.pw[k] = if gain == 0.0 {
+                    self.state.p[k]
                 } else {
-                    self.pw[k] + keep * (self.p[k] - self.pw[k])
+                    self.ws.pw[k] + keep * (self.state.p[k] - self.ws.pw[k])
                 };
             }
         }
@@ -47,7 +47,7 @@ impl Ekf {
 }
 
 impl Ekf {
-    /// The consider update for the masked components and the direction in `self.u_dir`:
+    /// The consider update for the masked components and the direction in `self.ws.u_dir`:
     /// δx ← (I − Π) δx, Pw ← Pw + Π (P − Pw) Π (P: the prior). Returns false (and does
     /// nothing) when the direction vanishes outside the mask. The masked block is restored
     /// exactly afterwards by [`Self::keep_consider_states`].
@@ -60,7 +60,7 @@ impl Ekf {
     pub(crate) fn keep_consider_subspace(&mut self, mask: u64, gain: f64) -> bool {
         let (n, n4) = (self.n, self.n4);
         let set = |j: usize| j < 64 && mask & (1 << j) != 0;
-        let u = &mut self.u_dir[..n];
+        let u = &mut self.ws.u_dir[..n];
         for (j, v) in u.iter_mut().enumerate() {
             if set(j) {
                 *v = 0.0;
@@ -72,14 +72,14 @@ impl Ekf {
         }
         u.iter_mut().for_each(|v| *v /= norm);
         // δx ← δx − û (ûᵀ δx) (the masked components are zeroed by the restore)
-        let along: f64 = u.iter().zip(&self.dx[..n]).map(|(a, b)| a * b).sum();
-        for (d, v) in self.dx[..n].iter_mut().zip(u.iter()) {
+        let along: f64 = u.iter().zip(&self.ws.dx[..n]).map(|(a, b)| a * b).sum();
+        for (d, v) in self.ws.dx[..n].iter_mut().zip(u.iter()) {
             *d -= along * v;
         }
         // w = (P − Pw) û, s = ûᵀ w (P and Pw symmetric, column-major, leading dimension n4)
-        let w = &mut self.dir_w[..n];
+        let w = &mut self.ws.dir_w[..n];
         for (i, wi) in w.iter_mut().enumerate() {
-            *wi = (0..n).map(|k| (self.p[k * n4 + i] - self.pw[k * n4 + i]) * u[k]).sum();
+            *wi = (0..n).map(|k| (self.state.p[k * n4 + i] - self.ws.pw[k * n4 + i]) * u[k]).sum();
         }
         let s: f64 = w.iter().zip(u.iter()).map(|(a, b)| a * b).sum();
         for j in 0..n {
@@ -91,11 +91,11 @@ impl Ekf {
                 if set(j) {
                     add += (1.0 - gain) * u[i] * w[j];
                 }
-                self.pw[j * n4 + i] += add;
+                self.ws.pw[j * n4 + i] += add;
             }
         }
         // the three terms are symmetric only up to rounding: let the store average every pair
-        self.pw_tiled = false;
+        self.ws.pw_tiled = false;
         true
     }
 }

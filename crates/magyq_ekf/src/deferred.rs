@@ -28,31 +28,31 @@ impl Ekf {
             self.flush(model)?;
             return self.predict(model, ctx);
         }
-        self.x_alt.copy_from_slice(&self.x);
-        let res = model.accumulate(ctx, &mut self.x);
-        normalize_quaternions(&self.layout, &mut self.x);
+        self.ws.x_alt.copy_from_slice(&self.state.x);
+        let res = model.accumulate(ctx, &mut self.state.x);
+        normalize_quaternions(&self.state.layout, &mut self.state.x);
         let fail = match res {
             Err(e) => Some(Fail::Model(e)),
-            Ok(()) if !all_finite(&self.x) => Some(Fail::NonFiniteState("predict")),
+            Ok(()) if !all_finite(&self.state.x) => Some(Fail::NonFiniteState("predict")),
             Ok(()) => None,
         };
         if let Some(f) = fail {
-            self.x.copy_from_slice(&self.x_alt);
+            self.state.x.copy_from_slice(&self.ws.x_alt);
             return Err(f.named(model.name()));
         }
-        self.pending = true;
+        self.state.pending = true;
         Ok(())
     }
 
     /// Whether P lags the mean (a deferred propagation not yet flushed).
     pub fn covariance_pending(&self) -> bool {
-        self.pending
+        self.state.pending
     }
 
     /// Forgets a pending propagation (after P was set anew, e.g. at initialisation). The
     /// caller resets the model's accumulator.
     pub fn discard_pending(&mut self) {
-        self.pending = false;
+        self.state.pending = false;
     }
 
     /// P ← Φ P Φᵀ + Q with the model's accumulated Φ and Q, if a propagation is pending.
@@ -60,10 +60,10 @@ impl Ekf {
         &mut self,
         model: &mut M,
     ) -> Result<(), EkfError> {
-        if !self.pending {
+        if !self.state.pending {
             return Ok(());
         }
-        self.pending = false;
+        self.state.pending = false;
         self.flush_core(|f, q| {
             model.take_accumulated(f, q);
             Ok(())
@@ -85,10 +85,10 @@ impl Ekf {
         M: MeasurementModel<C> + ?Sized,
     {
         let flush = |ekf: &mut Ekf| {
-            if !ekf.pending {
+            if !ekf.state.pending {
                 return Ok(());
             }
-            ekf.pending = false;
+            ekf.state.pending = false;
             ekf.flush_core(|f, q| {
                 process.take_accumulated(f, q);
                 Ok(())
@@ -103,16 +103,16 @@ impl Ekf {
         W: FnOnce(&mut MatWriter<'_>, &mut MatWriter<'_>) -> Result<(), ModelError>,
     {
         let (n, n4) = (self.n, self.n4);
-        self.f.fill(0.0);
-        self.q.fill(0.0);
-        let mut fw = MatWriter::new(&mut self.f, n, n, n4);
-        let mut qw = MatWriter::new(&mut self.q, n, n, n4);
+        self.ws.f.fill(0.0);
+        self.ws.q.fill(0.0);
+        let mut fw = MatWriter::new(&mut self.ws.f, n, n, n4);
+        let mut qw = MatWriter::new(&mut self.ws.q, n, n, n4);
         write(&mut fw, &mut qw).map_err(Fail::Model)?;
         let (marked, q_rows) = (fw.footprint().off_diagonal_rows, qw.footprint().off_diagonal_rows);
         if let Some(fail) = self.propagate_written(marked, q_rows) {
             return Err(fail);
         }
-        std::mem::swap(&mut self.p, &mut self.p_new);
+        std::mem::swap(&mut self.state.p, &mut self.ws.p_new);
         Ok(())
     }
 }

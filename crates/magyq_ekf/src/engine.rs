@@ -9,77 +9,32 @@ use crate::model::{MeasurementModel, ProcessModel};
 use crate::report::{UpdateOutcome, UpdateReport};
 use crate::retract::{normalize_quaternions, retract};
 use crate::scalar::non_finite_block;
+use crate::state::EkfState;
+use crate::workspace::{Workspace, WorkspaceReq};
 use crate::writer::MatWriter;
+use magyq_state::StateError;
 
-/// Generic error-state EKF over a [`StateLayout`].
+/// Generic error-state EKF over a [`StateLayout`]: its [`EkfState`] (layout, x, P) and the
+/// scratch [`Workspace`] of its steps.
 ///
 /// All buffers are allocated in [`Ekf::new`] / [`Ekf::with_capacity`]; `predict`, `update`
 /// and `update_stacked` do not allocate (except to build an error value). On any error, x and
 /// P are left unchanged.
 pub struct Ekf {
-    pub(crate) layout: StateLayout,
+    pub(crate) state: EkfState,
+    pub(crate) ws: Workspace,
     /// Error-state dimension n (P is n × n).
     pub(crate) n: usize,
+    /// n rounded up to a multiple of 4: leading dimension of P, F, Q and the working covariance.
+    pub(crate) n4: usize,
     /// Largest single measurement dimension.
     pub(crate) max_m: usize,
     /// Row capacity L of a stacked update (≥ max_m); the leading dimension of the stacked H, R, S.
     pub(crate) max_rows: usize,
-    pub(crate) x: Vec<f64>,
-    /// Backup of x during predict / candidate x during update.
-    pub(crate) x_alt: Vec<f64>,
-    /// P, its successor, F and Q: n × n, column-major with leading dimension n4 (the padding
-    /// rows stay zero).
-    pub(crate) p: Vec<f64>,
-    pub(crate) p_new: Vec<f64>,
-    pub(crate) f: Vec<f64>,
-    pub(crate) q: Vec<f64>,
-    /// Scratch of the propagation (F·P, or the structured path's pieces).
-    pub(crate) tmp: Vec<f64>,
-    pub(crate) tmp2: Vec<f64>,
-    /// Rows of F that are not diagonal (structured propagation), and each row's slot in them.
-    pub(crate) f_rows: Vec<usize>,
-    pub(crate) f_slot: Vec<usize>,
-    /// diag(F), and which rows of F are general (not diagonal).
-    pub(crate) f_diag: Vec<f64>,
-    pub(crate) f_general: Vec<bool>,
-    /// H (m × n), R (m × m), y (m): leading dimension m for `update`, L for `update_stacked`.
-    pub(crate) h: Vec<f64>,
-    pub(crate) r: Vec<f64>,
-    pub(crate) y: Vec<f64>,
-    /// Noise variances of the rows of the block being applied (after decorrelation).
-    pub(crate) r_diag: Vec<f64>,
-    /// Cholesky factor of a non-diagonal block R (max_m × max_m).
-    pub(crate) chol: Vec<f64>,
-    /// Column indices and values of the non-zeros of one row of H.
-    pub(crate) nz_idx: Vec<usize>,
-    pub(crate) nz_val: Vec<f64>,
-    /// Scratch of a scalar row (b, k, v; 3 × n4) for large n.
-    pub(crate) kb: Vec<f64>,
-    /// n rounded up to a multiple of 4: leading dimension of the working covariance.
-    pub(crate) n4: usize,
-    /// Working covariance of an update (n × n, leading dimension n4), and its checkpoint
-    /// before a stacked block.
-    pub(crate) pw: Vec<f64>,
-    pub(crate) pw_ck: Vec<f64>,
-    /// Whether every block applied to Pw since it was loaded went through the small-block
-    /// kernel, which leaves Pw exactly symmetric outside its diagonal 4 × 4 tiles.
-    pub(crate) pw_tiled: bool,
     /// The instruction set of the update kernels, detected once.
     pub(crate) arch: pulp::Arch,
-    /// Accumulated correction δx of the update (padded to n4; the padding stays zero), and
-    /// its checkpoint before a stacked block.
-    pub(crate) dx: Vec<f64>,
-    pub(crate) dx_ck: Vec<f64>,
-    /// A consider direction of the current update, and (P − Pw) û: n each, see `consider.rs`.
-    pub(crate) u_dir: Vec<f64>,
-    pub(crate) dir_w: Vec<f64>,
-    /// Row blocks of a stacked update: (model index, first row, rows, columns of H written).
-    pub(crate) blocks: Vec<(usize, usize, usize, u64)>,
-    /// A variance ceiling applied in every propagation (`ceiling.rs`), and how often it acted.
+    /// A variance ceiling applied in every propagation (`ceiling.rs`).
     pub(crate) ceiling: Option<Ceiling>,
-    pub(crate) capped: u64,
-    /// A deferred propagation is pending: P lags x (`deferred.rs`).
-    pub(crate) pending: bool,
 }
 
 impl Ekf {
@@ -98,61 +53,59 @@ impl Ekf {
         max_meas_dim: usize,
         max_stacked_rows: usize,
     ) -> Self {
-        let n = layout.dx_dim();
-        let nx = layout.x_dim();
-        let mm = max_meas_dim.max(1);
-        let n4 = n.next_multiple_of(4);
-        let l = max_stacked_rows.max(mm);
-        let mut x = vec![0.0; nx];
-        for b in layout.blocks() {
-            if b.kind.is_quaternion() {
-                x[b.x_offset] = 1.0;
-            }
-        }
+        let (nx, n) = (layout.x_dim(), layout.dx_dim());
+        let state = EkfState::initial(layout);
+        let mut ws = Workspace::new(nx, n, max_meas_dim, max_stacked_rows);
+        ws.x_alt.copy_from_slice(&state.x);
         Self {
-            layout,
+            state,
+            ws,
             n,
+            n4: n.next_multiple_of(4),
             max_m: max_meas_dim,
-            max_rows: l,
-            x_alt: x.clone(),
-            x,
-            p: vec![0.0; n4 * n],
-            p_new: vec![0.0; n4 * n],
-            f: vec![0.0; n4 * n],
-            q: vec![0.0; n4 * n],
-            tmp: vec![0.0; n * n],
-            tmp2: vec![0.0; 2 * n * n],
-            f_rows: Vec::with_capacity(n),
-            f_slot: vec![0; n],
-            f_diag: vec![0.0; n],
-            f_general: vec![false; n],
-            h: vec![0.0; l * n],
-            r: vec![0.0; l * l],
-            y: vec![0.0; l],
-            r_diag: vec![0.0; mm],
-            chol: vec![0.0; mm * mm],
-            nz_idx: vec![0; n],
-            nz_val: vec![0.0; n],
-            kb: vec![0.0; 3 * n4],
-            n4,
-            pw: vec![0.0; n4 * n],
-            pw_ck: vec![0.0; n4 * n],
-            pw_tiled: true,
+            max_rows: max_stacked_rows.max(max_meas_dim.max(1)),
             arch: pulp::Arch::new(),
-            dx: vec![0.0; n4],
-            dx_ck: vec![0.0; n4],
-            u_dir: vec![0.0; n],
-            dir_w: vec![0.0; n],
-            blocks: Vec::with_capacity(l),
             ceiling: None,
-            capped: 0,
-            pending: false,
         }
+    }
+
+    /// The scratch an engine for `layout` with these capacities allocates (faer's
+    /// `*_scratch()` sizing): everything but its [`EkfState`].
+    pub fn workspace_req(
+        layout: &StateLayout,
+        max_meas_dim: usize,
+        max_stacked_rows: usize,
+    ) -> WorkspaceReq {
+        Workspace::req(layout.x_dim(), layout.dx_dim(), max_meas_dim, max_stacked_rows)
+    }
+
+    /// The state (layout, x, P): cloned, it resumes the engine exactly ([`Ekf::restore`]).
+    pub fn state(&self) -> &EkfState {
+        &self.state
+    }
+
+    /// Replaces x and P (and the pending flag) by `state`'s, which must have this engine's
+    /// layout; nothing changes on an error. Does not allocate.
+    pub fn restore(&mut self, state: &EkfState) -> Result<(), StateError> {
+        if state.layout != self.state.layout {
+            let names = |l: &StateLayout| l.dx_names().join(", ");
+            let reason = format!(
+                "layout [{}] does not match the filter's [{}]",
+                names(&state.layout),
+                names(&self.state.layout)
+            );
+            return Err(StateError::invalid("ekf.layout", reason));
+        }
+        self.state.x.copy_from_slice(&state.x);
+        self.state.p.copy_from_slice(&state.p);
+        self.state.pending = state.pending;
+        self.state.capped = state.capped;
+        Ok(())
     }
 
     /// The state layout.
     pub fn layout(&self) -> &StateLayout {
-        &self.layout
+        &self.state.layout
     }
 
     /// Maximum measurement dimension accepted by [`Ekf::update`].
@@ -167,30 +120,30 @@ impl Ekf {
 
     /// Nominal state x (length `layout().x_dim()`).
     pub fn x(&self) -> &[f64] {
-        &self.x
+        &self.state.x
     }
 
     /// Mutable nominal state. The caller must keep quaternion blocks unit.
     pub fn x_mut(&mut self) -> &mut [f64] {
-        &mut self.x
+        &mut self.state.x
     }
 
     /// Covariance entry P(i, j). Panics if out of range.
     pub fn p(&self, i: usize, j: usize) -> f64 {
         assert!(i < self.n && j < self.n, "P index ({i}, {j}) out of range");
-        self.p[j * self.n4 + i]
+        self.state.p[j * self.n4 + i]
     }
 
     /// Copies the diagonal of P into `out` (the first `min(out.len(), dx_dim)` entries).
     pub fn p_diagonal_into(&self, out: &mut [f64]) {
         for (k, o) in out.iter_mut().take(self.n).enumerate() {
-            *o = self.p[k * self.n4 + k];
+            *o = self.state.p[k * self.n4 + k];
         }
     }
 
     /// Sets P = 0.
     pub fn set_p_zero(&mut self) {
-        self.p.fill(0.0);
+        self.state.p.fill(0.0);
     }
 
     /// Writes `values` on the diagonal of P starting at (offset, offset). Panics if out of range.
@@ -198,15 +151,15 @@ impl Ekf {
         assert!(offset + values.len() <= self.n, "P diagonal out of range");
         for (k, &v) in values.iter().enumerate() {
             let i = offset + k;
-            self.p[i * self.n4 + i] = v;
+            self.state.p[i * self.n4 + i] = v;
         }
     }
 
     /// Sets P(i, j) = P(j, i) = v. Panics if out of range.
     pub fn set_p_entry(&mut self, i: usize, j: usize, v: f64) {
         assert!(i < self.n && j < self.n, "P index ({i}, {j}) out of range");
-        self.p[j * self.n4 + i] = v;
-        self.p[i * self.n4 + j] = v;
+        self.state.p[j * self.n4 + i] = v;
+        self.state.p[i * self.n4 + j] = v;
     }
 
     /// Propagates x and P with a process model: P ← F P Fᵀ + Q.
@@ -264,7 +217,7 @@ impl Ekf {
 
     /// An update on a pending (deferred, not flushed) covariance would use a P that lags x.
     pub(crate) fn refuse_pending(&self) -> Result<(), Fail> {
-        if self.pending {
+        if self.state.pending {
             return Err(Fail::Model(ModelError::new(
                 "the covariance propagation is deferred: flush it or use update_deferred",
             )));
@@ -313,25 +266,25 @@ impl Ekf {
         F: FnOnce(&mut [f64], &mut MatWriter<'_>, &mut MatWriter<'_>) -> Result<(), ModelError>,
     {
         let n = self.n;
-        self.f.fill(0.0);
-        self.q.fill(0.0);
-        self.x_alt.copy_from_slice(&self.x);
+        self.ws.f.fill(0.0);
+        self.ws.q.fill(0.0);
+        self.ws.x_alt.copy_from_slice(&self.state.x);
         let n4 = self.n4;
-        let mut fw = MatWriter::new(&mut self.f, n, n, n4);
-        let mut qw = MatWriter::new(&mut self.q, n, n, n4);
-        let res = model(&mut self.x, &mut fw, &mut qw);
+        let mut fw = MatWriter::new(&mut self.ws.f, n, n, n4);
+        let mut qw = MatWriter::new(&mut self.ws.q, n, n, n4);
+        let res = model(&mut self.state.x, &mut fw, &mut qw);
         let (marked, q_rows) = (fw.footprint().off_diagonal_rows, qw.footprint().off_diagonal_rows);
         if let Err(e) = res {
-            self.x.copy_from_slice(&self.x_alt);
+            self.state.x.copy_from_slice(&self.ws.x_alt);
             return Err(Fail::Model(e));
         }
         let failed = self.propagate_written(marked, q_rows);
-        normalize_quaternions(&self.layout, &mut self.x);
-        if failed.is_some() || !all_finite(&self.x) {
-            self.x.copy_from_slice(&self.x_alt);
+        normalize_quaternions(&self.state.layout, &mut self.state.x);
+        if failed.is_some() || !all_finite(&self.state.x) {
+            self.state.x.copy_from_slice(&self.ws.x_alt);
             return Err(failed.unwrap_or(Fail::NonFiniteState("predict")));
         }
-        std::mem::swap(&mut self.p, &mut self.p_new);
+        std::mem::swap(&mut self.state.p, &mut self.ws.p_new);
         Ok(())
     }
 
@@ -344,9 +297,9 @@ impl Ekf {
         if self.propagate_covariance(marked, q_rows) {
             return None;
         }
-        Some(if !all_finite(&self.f) {
+        Some(if !all_finite(&self.ws.f) {
             Fail::NonFiniteInput("F")
-        } else if !all_finite(&self.q) {
+        } else if !all_finite(&self.ws.q) {
             Fail::NonFiniteInput("Q")
         } else {
             Fail::NonFiniteState("predict")
@@ -377,14 +330,14 @@ impl Ekf {
         if m == 0 || m > self.max_m {
             return Err(Fail::Dimension { expected: self.max_m, got: m });
         }
-        let (y, h, r) = (&mut self.y[..m], &mut self.h[..m * n], &mut self.r[..m * m]);
+        let (y, h, r) = (&mut self.ws.y[..m], &mut self.ws.h[..m * n], &mut self.ws.r[..m * m]);
         y.fill(0.0);
         h.fill(0.0);
         r.fill(0.0);
         let mut hw = MatWriter::new(h, m, n, m);
-        self.u_dir.fill(0.0);
+        self.ws.u_dir.fill(0.0);
         let (applies, direction) =
-            model(&self.x, y, &mut hw, &mut MatWriter::new(r, m, m, m), &mut self.u_dir)
+            model(&self.state.x, y, &mut hw, &mut MatWriter::new(r, m, m, m), &mut self.ws.u_dir)
                 .map_err(Fail::Model)?;
         let cols = hw.footprint().cols;
         if !applies {
@@ -395,16 +348,16 @@ impl Ekf {
             });
         }
         // One cheap check of everything; only on failure find the culprit.
-        if !(all_finite(&self.y[..m])
-            && all_finite(&self.h[..m * n])
-            && all_finite(&self.r[..m * m]))
-            && let Some(what) = non_finite_block(&self.y, &self.h, &self.r, n, m, 0, m)
+        if !(all_finite(&self.ws.y[..m])
+            && all_finite(&self.ws.h[..m * n])
+            && all_finite(&self.ws.r[..m * m]))
+            && let Some(what) = non_finite_block(&self.ws.y, &self.ws.h, &self.ws.r, n, m, 0, m)
         {
             return Err(Fail::NonFiniteInput(what));
         }
         before_p(self)?;
         self.load_working();
-        self.dx.fill(0.0);
+        self.ws.dx.fill(0.0);
         let nis = match self.apply_block(0, m, m, gate, cols) {
             BlockOut::Applied(nis) => nis,
             BlockOut::Gated(nis) => {
@@ -427,21 +380,22 @@ impl Ekf {
     /// x ← x ⊕ δx and P ← Pw when both are finite (else nothing changes).
     pub(crate) fn commit_update(&mut self) -> Result<(), Fail> {
         let p_ok = self.store_working();
-        retract(&self.layout, &self.x, &self.dx, &mut self.x_alt);
-        if !(p_ok && all_finite(&self.x_alt)) {
+        retract(&self.state.layout, &self.state.x, &self.ws.dx, &mut self.ws.x_alt);
+        if !(p_ok && all_finite(&self.ws.x_alt)) {
             return Err(Fail::NonFiniteState("update"));
         }
-        std::mem::swap(&mut self.p, &mut self.p_new);
-        std::mem::swap(&mut self.x, &mut self.x_alt);
+        std::mem::swap(&mut self.state.p, &mut self.ws.p_new);
+        std::mem::swap(&mut self.state.x, &mut self.ws.x_alt);
         Ok(())
     }
 }
 
 impl Clone for Ekf {
+    /// The same state, capacities and variance ceiling, with a workspace of its own.
     fn clone(&self) -> Self {
-        let mut e = Ekf::with_capacity(self.layout.clone(), self.max_m, self.max_rows);
-        e.x.copy_from_slice(&self.x);
-        e.p.copy_from_slice(&self.p);
+        let mut e = Ekf::with_capacity(self.state.layout.clone(), self.max_m, self.max_rows);
+        e.state.clone_from(&self.state);
+        e.ceiling = self.ceiling;
         e
     }
 }
@@ -449,11 +403,14 @@ impl Clone for Ekf {
 impl std::fmt::Debug for Ekf {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Ekf")
-            .field("layout", &self.layout)
+            .field("layout", &self.state.layout)
             .field("max_meas_dim", &self.max_m)
             .field("max_stacked_rows", &self.max_rows)
-            .field("x", &self.x)
-            .field("p", &self.p.chunks_exact(self.n4).map(|c| &c[..self.n]).collect::<Vec<_>>())
+            .field("x", &self.state.x)
+            .field(
+                "p",
+                &self.state.p.chunks_exact(self.n4).map(|c| &c[..self.n]).collect::<Vec<_>>(),
+            )
             .finish()
     }
 }

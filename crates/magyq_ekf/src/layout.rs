@@ -1,9 +1,12 @@
 //! State layout: named blocks of the nominal state x and of the error state δx.
 
+use serde::{Deserialize, Serialize};
+
 use crate::error::EkfError;
 
 /// How a block's nominal part is corrected by its error-state part.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum BlockKind {
     /// Euclidean vector: x += δx.
     Vector,

@@ -50,8 +50,10 @@ mod retract;
 mod row_kernel;
 mod scalar;
 mod stacked;
+mod state;
 #[cfg(test)]
 mod test_rng;
+mod workspace;
 mod writer;
 
 pub use engine::Ekf;
@@ -59,6 +61,8 @@ pub use error::{EkfError, ModelError};
 pub use layout::{Block, BlockKind, StateLayout};
 pub use model::{MeasurementModel, ProcessModel};
 pub use report::{Refusal, UpdateOutcome, UpdateReport};
+pub use state::EkfState;
+pub use workspace::WorkspaceReq;
 pub use writer::MatWriter;
 
 /// faer runs single-threaded: the matrices are far too small for threads.

@@ -51,23 +51,25 @@ impl Ekf {
         let (n, ld) = (self.n, self.n4);
         // A row of F (column-major) is general if it has an off-diagonal non-zero (NaN counts
         // as non-zero, so a non-finite F reaches the result).
-        let f = &self.f[..ld * n];
+        let f = &self.ws.f[..ld * n];
         let general = |i: usize| {
             (n > 64 || marked >> i & 1 == 1)
                 && (0..n).any(|j| j != i && f[j * ld + i].to_bits() & !SIGN != 0)
         };
         if ld <= lead_kernel::MAX_N4 && !(lead_kernel::LEAD..n).any(general) {
-            let (p, q, out) = (&self.p, &mut self.q, &mut self.p_new);
+            let (p, q, out) = (&self.state.p, &mut self.ws.q, &mut self.ws.p_new);
             let lead = Lead { p, f, q, out, n, n4: ld, q_rows };
             // With the features enabled here (x86-v3 at most), four f64 lanes means AVX2 + FMA.
             return if S::F64_LANES >= 4 { lead.run::<true>() } else { lead.run::<false>() };
         }
-        for (i, (di, gi)) in self.f_diag[..n].iter_mut().zip(&mut self.f_general[..n]).enumerate() {
+        for (i, (di, gi)) in
+            self.ws.f_diag[..n].iter_mut().zip(&mut self.ws.f_general[..n]).enumerate()
+        {
             *di = f[i * ld + i];
             *gi = general(i);
         }
-        let general = &self.f_general[..n];
-        let (rows, slot) = (&mut self.f_rows, &mut self.f_slot[..n]);
+        let general = &self.ws.f_general[..n];
+        let (rows, slot) = (&mut self.ws.f_rows, &mut self.ws.f_slot[..n]);
         rows.clear();
         for (i, (s, &gi)) in slot.iter_mut().zip(general.iter()).enumerate() {
             *s = if gi {
@@ -85,8 +87,8 @@ impl Ekf {
             return self.propagate_leading(g, q_rows);
         }
         // tmp2 ← F_G (g × n), tmp ← T = F_G P (g × n), then U = T F_Gᵀ (g × g) into tmp2 after F_G.
-        let (fg, u) = self.tmp2.split_at_mut(g * n);
-        let (t, u) = (&mut self.tmp[..g * n], &mut u[..g * g]);
+        let (fg, u) = self.ws.tmp2.split_at_mut(g * n);
+        let (t, u) = (&mut self.ws.tmp[..g * n], &mut u[..g * g]);
         if g > 0 {
             for (fcol, col) in fg.chunks_exact_mut(g).zip(f.chunks_exact(ld)) {
                 for (x, &i) in fcol.iter_mut().zip(rows.iter()) {
@@ -94,14 +96,22 @@ impl Ekf {
                 }
             }
             let fgv = view(fg, g, n);
-            matmul(view_mut(t, g, n), Accum::Replace, fgv, view_ld(&self.p, n, n, ld), 1.0, SEQ);
+            matmul(
+                view_mut(t, g, n),
+                Accum::Replace,
+                fgv,
+                view_ld(&self.state.p, n, n, ld),
+                1.0,
+                SEQ,
+            );
             matmul(view_mut(u, g, g), Accum::Replace, view(t, g, n), fgv.transpose(), 1.0, SEQ);
         }
-        let slot = &self.f_slot[..n];
-        let rows = &self.f_rows;
-        let (p, q, out) = (&self.p[..ld * n], &self.q[..ld * n], &mut self.p_new[..ld * n]);
+        let slot = &self.ws.f_slot[..n];
+        let rows = &self.ws.f_rows;
+        let (p, q, out) =
+            (&self.state.p[..ld * n], &self.ws.q[..ld * n], &mut self.ws.p_new[..ld * n]);
         // Diagonal rows: (F P Fᵀ)ᵢⱼ = dᵢ dⱼ Pᵢⱼ, with d = diag(F) (general rows overwritten below).
-        let d = &self.f_diag[..n];
+        let d = &self.ws.f_diag[..n];
         for ((ocol, pcol), &dj) in out.chunks_exact_mut(ld).zip(p.chunks_exact(ld)).zip(d.iter()) {
             for ((o, &pv), &di) in ocol.iter_mut().zip(pcol).zip(d.iter()) {
                 *o = di * dj * pv;
@@ -136,8 +146,8 @@ impl Ekf {
     #[inline(always)]
     fn propagate_leading(&mut self, g: usize, q_rows: u64) -> bool {
         let (n, ld) = (self.n, self.n4);
-        let (f, p, d) = (&self.f[..ld * n], &self.p[..ld * n], &self.f_diag[..n]);
-        let (t, u) = (&mut self.tmp[..g * n], &mut self.tmp2[..g * g]);
+        let (f, p, d) = (&self.ws.f[..ld * n], &self.state.p[..ld * n], &self.ws.f_diag[..n]);
+        let (t, u) = (&mut self.ws.tmp[..g * n], &mut self.ws.tmp2[..g * g]);
         if g > 0 {
             let fg = view_ld(f, g, n, ld);
             matmul(view_mut(t, g, n), Accum::Replace, fg, view_ld(p, n, n, ld), 1.0, SEQ);
@@ -147,9 +157,9 @@ impl Ekf {
         // and their mirrors; elsewhere Q is diagonal and already symmetric). Columns j ≥ g:
         // rows < g are T[:, j] dⱼ, rows ≥ g the scaled P (symmetric, as P is); the general ×
         // general block is ½(U + Uᵀ); rows ≥ g of the columns j < g mirror those columns' rows.
-        symmetrize_rows(&mut self.q[..ld * n], n, ld, q_rows);
-        let q = &self.q[..ld * n];
-        let out = &mut self.p_new[..ld * n];
+        symmetrize_rows(&mut self.ws.q[..ld * n], n, ld, q_rows);
+        let q = &self.ws.q[..ld * n];
+        let out = &mut self.ws.p_new[..ld * n];
         for j in g..n {
             let dj = d[j];
             let (o, qc, pc) = (&mut out[j * ld..j * ld + n], &q[j * ld..j * ld + n], &p[j * ld..]);
@@ -176,11 +186,11 @@ impl Ekf {
     /// Dense P_new = F P Fᵀ + Q, symmetrised.
     fn propagate_dense(&mut self) -> bool {
         let (n, ld) = (self.n, self.n4);
-        let (f, p) = (view_ld(&self.f, n, n, ld), view_ld(&self.p, n, n, ld));
-        matmul(view_mut(&mut self.tmp, n, n), Accum::Replace, f, p, 1.0, SEQ);
-        let fp = view(&self.tmp, n, n);
-        self.p_new.copy_from_slice(&self.q);
-        matmul(view_mut_ld(&mut self.p_new, n, n, ld), Accum::Add, fp, f.transpose(), 1.0, SEQ);
-        symmetrize(&mut self.p_new, n, ld)
+        let (f, p) = (view_ld(&self.ws.f, n, n, ld), view_ld(&self.state.p, n, n, ld));
+        matmul(view_mut(&mut self.ws.tmp, n, n), Accum::Replace, f, p, 1.0, SEQ);
+        let fp = view(&self.ws.tmp, n, n);
+        self.ws.p_new.copy_from_slice(&self.ws.q);
+        matmul(view_mut_ld(&mut self.ws.p_new, n, n, ld), Accum::Add, fp, f.transpose(), 1.0, SEQ);
+        symmetrize(&mut self.ws.p_new, n, ld)
     }
 }

@@ -44,16 +44,16 @@ pub(crate) fn non_finite_block(
 impl Ekf {
     /// Pw ← P (both padded, padding rows zero).
     pub(crate) fn load_working(&mut self) {
-        self.pw.copy_from_slice(&self.p);
-        self.pw_tiled = true;
+        self.ws.pw.copy_from_slice(&self.state.p);
+        self.ws.pw_tiled = true;
     }
 
     /// `p_new` ← ½(Pw + Pwᵀ) (exactly symmetric; Pw becomes scratch); returns whether it is
     /// finite. After small-block kernels only, only the diagonal tiles need averaging.
     pub(crate) fn store_working(&mut self) -> bool {
-        let pairs = if self.pw_tiled { Pairs::DiagonalTiles } else { Pairs::All };
-        let ok = symmetrize_dispatched(self.arch, &mut self.pw, self.n, self.n4, pairs);
-        std::mem::swap(&mut self.pw, &mut self.p_new);
+        let pairs = if self.ws.pw_tiled { Pairs::DiagonalTiles } else { Pairs::All };
+        let ok = symmetrize_dispatched(self.arch, &mut self.ws.pw, self.n, self.n4, pairs);
+        std::mem::swap(&mut self.ws.pw, &mut self.ws.p_new);
         ok
     }
 
@@ -79,24 +79,24 @@ impl Ekf {
     ) -> BlockOut {
         if self.small_block(m) {
             let blk = SmallBlock {
-                pw: &mut self.pw,
+                pw: &mut self.ws.pw,
                 n: self.n,
                 n4: self.n4,
-                h: &self.h,
-                r: &self.r,
-                y: &self.y,
+                h: &self.ws.h,
+                r: &self.ws.r,
+                y: &self.ws.y,
                 ld,
                 row,
                 m,
-                dx: &mut self.dx,
+                dx: &mut self.ws.dx,
                 gate,
                 cols,
             };
             return blk.apply(self.arch);
         }
-        self.pw_ck.copy_from_slice(&self.pw);
-        self.dx_ck.copy_from_slice(&self.dx);
-        self.pw_tiled = false;
+        self.ws.pw_ck.copy_from_slice(&self.ws.pw);
+        self.ws.dx_ck.copy_from_slice(&self.ws.dx);
+        self.ws.pw_tiled = false;
         let out = match self.apply_rows(row, m, ld) {
             Ok(nis) if gate.is_some_and(|g| nis > g) => BlockOut::Gated(nis),
             Ok(nis) => BlockOut::Applied(nis),
@@ -104,8 +104,8 @@ impl Ekf {
             Err(_) => BlockOut::NonFinite,
         };
         if !matches!(out, BlockOut::Applied(_)) {
-            self.pw.copy_from_slice(&self.pw_ck);
-            self.dx.copy_from_slice(&self.dx_ck);
+            self.ws.pw.copy_from_slice(&self.ws.pw_ck);
+            self.ws.dx.copy_from_slice(&self.ws.dx_ck);
         }
         out
     }
@@ -119,19 +119,19 @@ impl Ekf {
         let (n, n4) = (self.n, self.n4);
         self.decorrelate(row, m, ld)?;
         let rows = Rows {
-            pw: &mut self.pw,
+            pw: &mut self.ws.pw,
             n,
             n4,
-            h: &self.h,
+            h: &self.ws.h,
             ld,
             row,
             m,
-            y: &self.y,
-            r: &self.r_diag,
-            dx: &mut self.dx,
-            nz_idx: &mut self.nz_idx,
-            nz_val: &mut self.nz_val,
-            scratch: &mut self.kb,
+            y: &self.ws.y,
+            r: &self.ws.r_diag,
+            dx: &mut self.ws.dx,
+            nz_idx: &mut self.ws.nz_idx,
+            nz_val: &mut self.ws.nz_val,
+            scratch: &mut self.ws.kb,
         };
         let Some(nis) = rows.apply(self.arch) else { return Err(Fail::NotPositiveDefinite) };
         if nis.is_nan() {
@@ -145,18 +145,18 @@ impl Ekf {
     fn decorrelate(&mut self, row: usize, m: usize, ld: usize) -> Result<(), Fail> {
         let n = self.n;
         let at = |r: &[f64], i: usize, j: usize| r[(row + j) * ld + row + i];
-        let diagonal = (0..m).all(|j| (0..m).all(|i| i == j || at(&self.r, i, j) == 0.0));
+        let diagonal = (0..m).all(|j| (0..m).all(|i| i == j || at(&self.ws.r, i, j) == 0.0));
         if diagonal {
             for i in 0..m {
-                self.r_diag[i] = at(&self.r, i, i);
+                self.ws.r_diag[i] = at(&self.ws.r, i, i);
             }
             return Ok(());
         }
         // Cholesky R = L Lᵀ of the block (lower triangle, column-major m × m in `chol`).
-        let l = &mut self.chol[..m * m];
+        let l = &mut self.ws.chol[..m * m];
         for j in 0..m {
             for i in j..m {
-                let mut v = at(&self.r, i, j);
+                let mut v = at(&self.ws.r, i, j);
                 for k in 0..j {
                     v -= l[k * m + i] * l[k * m + j];
                 }
@@ -180,11 +180,11 @@ impl Ekf {
                 z[i] = v / l[i * m + i];
             }
         };
-        solve(&mut self.y[row..row + m]);
+        solve(&mut self.ws.y[row..row + m]);
         for j in 0..n {
-            solve(&mut self.h[j * ld + row..j * ld + row + m]);
+            solve(&mut self.ws.h[j * ld + row..j * ld + row + m]);
         }
-        self.r_diag[..m].fill(1.0);
+        self.ws.r_diag[..m].fill(1.0);
         Ok(())
     }
 }

@@ -76,22 +76,22 @@ impl Ekf {
         }
 
         // Measure every model into its row block.
-        self.y[..l].fill(0.0);
-        self.h[..l * n].fill(0.0);
-        self.r[..l * l].fill(0.0);
-        self.blocks.clear();
+        self.ws.y[..l].fill(0.0);
+        self.ws.h[..l * n].fill(0.0);
+        self.ws.r[..l * l].fill(0.0);
+        self.ws.blocks.clear();
         let mut row = 0;
         for (i, model) in models.iter_mut().enumerate() {
             let m = model.dim();
             reports[i] = UpdateReport::not_applicable(m);
-            let mut hw = MatWriter::new(&mut self.h[row..], m, n, l);
+            let mut hw = MatWriter::new(&mut self.ws.h[row..], m, n, l);
             let applies = model
                 .measure(
                     ctx,
-                    &self.x,
-                    &mut self.y[row..row + m],
+                    &self.state.x,
+                    &mut self.ws.y[row..row + m],
                     &mut hw,
-                    &mut MatWriter::new(&mut self.r[row * l + row..], m, m, l),
+                    &mut MatWriter::new(&mut self.ws.r[row * l + row..], m, m, l),
                 )
                 .map_err(|e| Fail::Model(e).named(model.name()))?;
             let cols = hw.footprint().cols;
@@ -99,23 +99,27 @@ impl Ekf {
                 self.clear_rows(row, m);
                 continue;
             }
-            self.blocks.push((i, row, m, cols));
+            self.ws.blocks.push((i, row, m, cols));
             row += m;
         }
         // The small-block kernel refuses a block with a non-finite y, H or R before P is
         // touched, and the culprit is named then; the scalar rows need their inputs checked
         // first: one check of everything, and only on failure find the culprit blocks.
-        let small = self.blocks.iter().all(|&(_, _, m, _)| self.small_block(m));
+        let small = self.ws.blocks.iter().all(|&(_, _, m, _)| self.small_block(m));
         let inputs_finite = || {
-            all_finite(&self.y[..l]) && all_finite(&self.h[..l * n]) && all_finite(&self.r[..l * l])
+            all_finite(&self.ws.y[..l])
+                && all_finite(&self.ws.h[..l * n])
+                && all_finite(&self.ws.r[..l * l])
         };
         if !small && !inputs_finite() {
             let mut b = 0;
-            while b < self.blocks.len() {
-                let (i, r0, m, _) = self.blocks[b];
-                if let Some(what) = non_finite_block(&self.y, &self.h, &self.r, n, l, r0, m) {
+            while b < self.ws.blocks.len() {
+                let (i, r0, m, _) = self.ws.blocks[b];
+                if let Some(what) =
+                    non_finite_block(&self.ws.y, &self.ws.h, &self.ws.r, n, l, r0, m)
+                {
                     reports[i].outcome = UpdateOutcome::Refused(Refusal::NonFiniteInput(what));
-                    self.blocks.remove(b);
+                    self.ws.blocks.remove(b);
                 } else {
                     b += 1;
                 }
@@ -124,10 +128,10 @@ impl Ekf {
 
         // The blocks in order, each gated on its NIS given the blocks applied before it.
         self.load_working();
-        self.dx.fill(0.0);
+        self.ws.dx.fill(0.0);
         let mut applied = 0;
-        for b in 0..self.blocks.len() {
-            let (i, r0, m, cols) = self.blocks[b];
+        for b in 0..self.ws.blocks.len() {
+            let (i, r0, m, cols) = self.ws.blocks[b];
             let rep = &mut reports[i];
             rep.outcome = match self.apply_block(r0, m, l, models[i].chi2_gate(), cols) {
                 BlockOut::Applied(nis) => {
@@ -139,7 +143,7 @@ impl Ekf {
                     UpdateOutcome::Gated
                 }
                 refused => UpdateOutcome::Refused(
-                    match non_finite_block(&self.y, &self.h, &self.r, n, l, r0, m) {
+                    match non_finite_block(&self.ws.y, &self.ws.h, &self.ws.r, n, l, r0, m) {
                         Some(what) => Refusal::NonFiniteInput(what),
                         None if refused == BlockOut::NotPositiveDefinite => {
                             Refusal::NotPositiveDefinite
@@ -149,17 +153,17 @@ impl Ekf {
                 ),
             };
             if rep.outcome == UpdateOutcome::Applied {
-                self.blocks[applied] = (i, r0, m, cols);
+                self.ws.blocks[applied] = (i, r0, m, cols);
                 applied += 1;
             }
         }
-        self.blocks.truncate(applied);
+        self.ws.blocks.truncate(applied);
         if applied == 0 {
             return Ok(());
         }
         if let Err(fail) = self.commit_update() {
             let mut name = String::new();
-            for &(i, ..) in &self.blocks {
+            for &(i, ..) in &self.ws.blocks {
                 reports[i].outcome = UpdateOutcome::Refused(Refusal::NonFiniteState);
                 if !name.is_empty() {
                     name.push('+');
@@ -174,12 +178,12 @@ impl Ekf {
     /// Zeroes the stacked rows `row..row + m` of y, H and R (leading dimension L).
     fn clear_rows(&mut self, row: usize, m: usize) {
         let l = self.max_rows;
-        self.y[row..row + m].fill(0.0);
+        self.ws.y[row..row + m].fill(0.0);
         for j in 0..self.n {
-            self.h[j * l + row..j * l + row + m].fill(0.0);
+            self.ws.h[j * l + row..j * l + row + m].fill(0.0);
         }
         for j in row..row + m {
-            self.r[j * l + row..j * l + row + m].fill(0.0);
+            self.ws.r[j * l + row..j * l + row + m].fill(0.0);
         }
     }
 }
