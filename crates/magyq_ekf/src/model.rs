@@ -1,5 +1,7 @@
 //! Model traits: what a process or measurement model gives the engine.
 
+use magyq_state::{PartState, StateError};
+
 use crate::error::ModelError;
 use crate::writer::MatWriter;
 
@@ -32,6 +34,20 @@ pub trait ProcessModel<C: ?Sized>: Send {
     /// before P is next used.
     fn take_accumulated(&mut self, f: &mut MatWriter<'_>, q: &mut MatWriter<'_>) {
         let _ = (f, q);
+    }
+    /// The model's own memory (last readings, accumulators, learned references), to resume a
+    /// run exactly; `None` (the default) for a model without memory. Never its scratch.
+    fn part_state(&self) -> Result<Option<PartState>, StateError> {
+        Ok(None)
+    }
+    /// Takes the memory [`Self::part_state`] saved; `slot` names the model in errors. The
+    /// default accepts only `None`.
+    fn restore_part_state(
+        &mut self,
+        slot: &str,
+        state: Option<&PartState>,
+    ) -> Result<(), StateError> {
+        magyq_state::no_memory(slot, state)
     }
 }
 
@@ -75,6 +91,20 @@ pub trait MeasurementModel<C: ?Sized>: Send {
     /// Whether [`Self::consider_direction`] gives directions (stacked updates refuse them).
     fn has_consider_direction(&self) -> bool {
         false
+    }
+    /// The model's own memory (last readings, accumulators, learned references), to resume a
+    /// run exactly; `None` (the default) for a model without memory. Never its scratch.
+    fn part_state(&self) -> Result<Option<PartState>, StateError> {
+        Ok(None)
+    }
+    /// Takes the memory [`Self::part_state`] saved; `slot` names the model in errors. The
+    /// default accepts only `None`.
+    fn restore_part_state(
+        &mut self,
+        slot: &str,
+        state: Option<&PartState>,
+    ) -> Result<(), StateError> {
+        magyq_state::no_memory(slot, state)
     }
     /// Returns `Ok(false)` when the update does not apply at this epoch (then nothing is changed).
     /// `y`: m, `h`: m × dx_dim, `r`: m × m; all zeroed by the engine before the call.

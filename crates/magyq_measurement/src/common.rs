@@ -136,7 +136,7 @@ impl AttitudeSlot {
 
 /// Which epoch a stateful model saw last: a model that keeps filters across epochs restarts
 /// them when an epoch was skipped (the pipeline re-initialised, or did not call it).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct EpochSequence {
     last_index: Option<u64>,
 }

@@ -30,6 +30,7 @@ use magyq_ekf::{MatWriter, MeasurementModel, ModelError, StateLayout};
 use magyq_geometry::h2;
 use magyq_sensors::Epoch;
 use magyq_spec::{KeyPath, SpecError, non_negative, positive};
+use magyq_state::{PartState, StateError};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -209,7 +210,7 @@ impl MeasurementModelSpec for HeadingMagneticSpec {
 }
 
 /// Norm and dip of a field, the quantities the disturbance test compares.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FieldShape {
     /// ‖m‖, µT.
     pub norm_ut: f64,
@@ -244,7 +245,7 @@ enum Verdict {
 }
 
 /// What the disturbance logic did during a run.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct DisturbanceCounts {
     /// Readings rejected as disturbed.
     pub rejected: u64,
@@ -439,9 +440,78 @@ impl HeadingMagnetic {
     }
 }
 
+/// The memory of a [`HeadingMagnetic`]: learned and candidate fields, its clocks and counts.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct HeadingMemory {
+    earth: Option<Vector3<f64>>,
+    reference: Option<FieldShape>,
+    candidate: Option<FieldShape>,
+    candidate_innovation: Option<(f64, u32)>,
+    #[serde(with = "magyq_state::float")]
+    candidate_s: f64,
+    #[serde(with = "magyq_state::float")]
+    undisturbed_s: f64,
+    #[serde(with = "magyq_state::float")]
+    rejected_s: f64,
+    #[serde(with = "magyq_state::float")]
+    since_update_s: f64,
+    #[serde(with = "magyq_state::float")]
+    since_reading_s: f64,
+    shape: Option<FieldShape>,
+    sequence: EpochSequence,
+    #[serde(with = "magyq_state::float")]
+    large_innovation_s: f64,
+    learning: Option<(f64, f64, u32, f64)>,
+    counts: DisturbanceCounts,
+}
+
 impl MeasurementModel<Epoch> for HeadingMagnetic {
     fn name(&self) -> &str {
         "heading_magnetic"
+    }
+
+    fn part_state(&self) -> Result<Option<PartState>, StateError> {
+        let m = HeadingMemory {
+            earth: self.earth,
+            reference: self.reference,
+            candidate: self.candidate,
+            candidate_innovation: self.candidate_innovation,
+            candidate_s: self.candidate_s,
+            undisturbed_s: self.undisturbed_s,
+            rejected_s: self.rejected_s,
+            since_update_s: self.since_update_s,
+            since_reading_s: self.since_reading_s,
+            shape: self.shape,
+            sequence: self.sequence,
+            large_innovation_s: self.large_innovation_s,
+            learning: self.learning,
+            counts: self.counts,
+        };
+        PartState::new(self.name(), 1, &m).map(Some)
+    }
+
+    fn restore_part_state(
+        &mut self,
+        slot: &str,
+        state: Option<&PartState>,
+    ) -> Result<(), StateError> {
+        let m: HeadingMemory = magyq_state::load(slot, state, self.name(), 1)?;
+        self.earth = m.earth;
+        self.reference = m.reference;
+        self.candidate = m.candidate;
+        self.candidate_innovation = m.candidate_innovation;
+        self.candidate_s = m.candidate_s;
+        self.undisturbed_s = m.undisturbed_s;
+        self.rejected_s = m.rejected_s;
+        self.since_update_s = m.since_update_s;
+        self.since_reading_s = m.since_reading_s;
+        self.shape = m.shape;
+        self.sequence = m.sequence;
+        self.large_innovation_s = m.large_innovation_s;
+        self.learning = m.learning;
+        self.counts = m.counts;
+        Ok(())
     }
 
     fn consider_mask(&self) -> u64 {

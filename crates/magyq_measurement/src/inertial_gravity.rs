@@ -38,6 +38,7 @@ use magyq_ekf::{MatWriter, MeasurementModel, ModelError, StateLayout};
 use magyq_geometry::{Quat, h2, identity, quat_mul, skew};
 use magyq_sensors::Epoch;
 use magyq_spec::{KeyPath, SpecError, non_negative, positive};
+use magyq_state::{PartState, StateError};
 use nalgebra::{Matrix3, SVector, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -281,9 +282,60 @@ impl InertialGravity {
     }
 }
 
+/// The memory of an [`InertialGravity`]: its low-pass in the strapdown frame and clocks.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GravityMemory {
+    lowpass: Lowpass<12>,
+    phi_now: Matrix3<f64>,
+    last_gyro_bias: Option<Vector3<f64>>,
+    q_i_from_body: Quat,
+    sequence: EpochSequence,
+    #[serde(with = "magyq_state::float")]
+    since_start_s: f64,
+    #[serde(with = "magyq_state::float")]
+    since_update_s: f64,
+    #[serde(with = "magyq_state::float")]
+    since_reading_s: f64,
+    reference_nav: Option<Vector3<f64>>,
+}
+
 impl MeasurementModel<Epoch> for InertialGravity {
     fn name(&self) -> &str {
         "inertial_gravity"
+    }
+
+    fn part_state(&self) -> Result<Option<PartState>, StateError> {
+        let m = GravityMemory {
+            lowpass: self.lowpass.clone(),
+            phi_now: self.phi_now,
+            last_gyro_bias: self.last_gyro_bias,
+            q_i_from_body: self.q_i_from_body,
+            sequence: self.sequence,
+            since_start_s: self.since_start_s,
+            since_update_s: self.since_update_s,
+            since_reading_s: self.since_reading_s,
+            reference_nav: self.reference_nav,
+        };
+        PartState::new(self.name(), 1, &m).map(Some)
+    }
+
+    fn restore_part_state(
+        &mut self,
+        slot: &str,
+        state: Option<&PartState>,
+    ) -> Result<(), StateError> {
+        let m: GravityMemory = magyq_state::load(slot, state, self.name(), 1)?;
+        self.lowpass.restore_from(&m.lowpass).map_err(|r| StateError::invalid(slot, r))?;
+        self.phi_now = m.phi_now;
+        self.last_gyro_bias = m.last_gyro_bias;
+        self.q_i_from_body = m.q_i_from_body;
+        self.sequence = m.sequence;
+        self.since_start_s = m.since_start_s;
+        self.since_update_s = m.since_update_s;
+        self.since_reading_s = m.since_reading_s;
+        self.reference_nav = m.reference_nav;
+        Ok(())
     }
 
     fn consider_mask(&self) -> u64 {

@@ -23,9 +23,10 @@
 //! reading does not linger for several τ.
 
 use nalgebra::SVector;
+use serde::{Deserialize, Serialize};
 
 /// The transition Φ(Δt) of the filter's error state (p − u, ṗ).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 struct Transition {
     dt_s: f64,
     phi: [[f64; 2]; 2],
@@ -44,7 +45,8 @@ impl Transition {
 pub type Lowpass3 = Lowpass<3>;
 
 /// Butterworth low-pass of time constant τ on an N-vector signal.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Lowpass<const N: usize> {
     tau_s: f64,
     transition: Option<Transition>,
@@ -70,6 +72,18 @@ impl<const N: usize> Lowpass<N> {
             out: None,
             warmup: None,
         }
+    }
+
+    /// Takes the memory of `saved` (a saved copy: same τ, else the reason).
+    pub fn restore_from(&mut self, saved: &Self) -> Result<(), String> {
+        if saved.tau_s != self.tau_s {
+            return Err(format!(
+                "low-pass τ {} s does not match the filter's {} s",
+                saved.tau_s, self.tau_s
+            ));
+        }
+        self.clone_from(saved);
+        Ok(())
     }
 
     /// Time constant τ, s.

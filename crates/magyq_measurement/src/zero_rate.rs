@@ -13,6 +13,7 @@
 use magyq_ekf::{MatWriter, MeasurementModel, ModelError, StateLayout};
 use magyq_sensors::Epoch;
 use magyq_spec::{KeyPath, SpecError, non_negative, positive};
+use magyq_state::{PartState, StateError};
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -180,9 +181,57 @@ pub struct ZeroRate {
     since_update_s: f64,
 }
 
+/// The memory of a [`ZeroRate`]: its rest detector's low-passes and clocks.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ZeroRateMemory {
+    gyro_lp: Lowpass3,
+    acc_lp: Lowpass3,
+    #[serde(with = "magyq_state::float")]
+    rest_s: f64,
+    acc_still: bool,
+    #[serde(with = "magyq_state::float")]
+    since_acc_s: f64,
+    sequence: EpochSequence,
+    #[serde(with = "magyq_state::float")]
+    since_update_s: f64,
+}
+
 impl MeasurementModel<Epoch> for ZeroRate {
     fn name(&self) -> &str {
         "zero_rate"
+    }
+
+    fn part_state(&self) -> Result<Option<PartState>, StateError> {
+        let d = &self.detector;
+        let m = ZeroRateMemory {
+            gyro_lp: d.gyro_lp.clone(),
+            acc_lp: d.acc_lp.clone(),
+            rest_s: d.rest_s,
+            acc_still: d.acc_still,
+            since_acc_s: d.since_acc_s,
+            sequence: d.sequence,
+            since_update_s: self.since_update_s,
+        };
+        PartState::new(self.name(), 1, &m).map(Some)
+    }
+
+    fn restore_part_state(
+        &mut self,
+        slot: &str,
+        state: Option<&PartState>,
+    ) -> Result<(), StateError> {
+        let m: ZeroRateMemory = magyq_state::load(slot, state, self.name(), 1)?;
+        let d = &mut self.detector;
+        let invalid = |r: String| StateError::invalid(slot, r);
+        d.gyro_lp.restore_from(&m.gyro_lp).map_err(invalid)?;
+        d.acc_lp.restore_from(&m.acc_lp).map_err(invalid)?;
+        d.rest_s = m.rest_s;
+        d.acc_still = m.acc_still;
+        d.since_acc_s = m.since_acc_s;
+        d.sequence = m.sequence;
+        self.since_update_s = m.since_update_s;
+        Ok(())
     }
 
     fn dim(&self) -> usize {

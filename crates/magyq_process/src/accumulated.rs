@@ -15,9 +15,10 @@
 
 use magyq_ekf::MatWriter;
 use nalgebra::{Matrix3, SMatrix};
+use serde::{Deserialize, Serialize};
 
 /// Φ and Q of the steps since the last [`AccumulatedTransition::take`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct AccumulatedTransition {
     gamma: Matrix3<f64>,
     b: Matrix3<f64>,

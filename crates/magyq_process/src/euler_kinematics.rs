@@ -28,13 +28,14 @@ use magyq_geometry::{
 };
 use magyq_sensors::Epoch;
 use magyq_spec::{KeyPath, SpecError, positive};
+use magyq_state::{PartState, StateError};
 use nalgebra::{DMatrix, Matrix3, SMatrix, SVector, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::InitialGyroBias;
 use crate::attitude::{AttitudeProcess, InitialConditions, ProcessModelSpec, VarianceCeiling};
 use crate::euler_rates::{canonical_euler, euler_rate_jacobian, euler_rate_matrix};
-use crate::rate_hold::{GyroSample, RateHold, checked_dt};
+use crate::rate_hold::{GyroSample, RateHold, checked_dt, restore_hold, save_hold};
 use crate::rate_noise::{self, RateNoise, RateNoiseFields, blocks};
 use crate::transition::Transition;
 
@@ -204,6 +205,19 @@ impl EulerKinematicsModel {
 impl ProcessModel<Epoch> for EulerKinematicsModel {
     fn name(&self) -> &str {
         "euler_kinematics"
+    }
+
+    fn part_state(&self) -> Result<Option<PartState>, StateError> {
+        save_hold(self.name(), &self.hold, self.increment)
+    }
+
+    fn restore_part_state(
+        &mut self,
+        slot: &str,
+        state: Option<&PartState>,
+    ) -> Result<(), StateError> {
+        let kind = self.name().to_owned();
+        restore_hold(slot, state, &kind, &mut self.hold, &mut self.increment)
     }
 
     fn predict(

@@ -11,6 +11,7 @@ use magyq_ekf::{BlockKind, MatWriter, ModelError, ProcessModel, StateLayout};
 use magyq_geometry::{Quat, c_matrix, gyro_quaternion, m_matrix, normalize, quat_mul};
 use magyq_sensors::Epoch;
 use magyq_spec::{KeyPath, SpecError, non_negative, non_negative_each, positive, positive_each};
+use magyq_state::{PartState, StateError};
 use nalgebra::{DMatrix, Matrix4, SMatrix, Vector3, Vector4};
 use serde::{Deserialize, Serialize};
 
@@ -232,9 +233,53 @@ fn quat_at(x: &[f64], offset: usize) -> Quat {
     Quat::from_column_slice(&x[offset..offset + 4])
 }
 
+/// The memory of a [`GyroQuaternionModel`] (what its next propagation and the updates read).
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GyroQuaternionMemory {
+    hold: RateHold,
+    increment: Option<Quat>,
+    bias_used: Quat,
+    accel_bias_before: Option<Vector3<f64>>,
+    #[serde(with = "magyq_state::float")]
+    last_dt_s: f64,
+    nominal_dt_s: Option<f64>,
+    #[serde(with = "magyq_state::float")]
+    bias_scale: f64,
+}
+
 impl ProcessModel<Epoch> for GyroQuaternionModel {
     fn name(&self) -> &str {
         "gyro_quaternion"
+    }
+
+    fn part_state(&self) -> Result<Option<PartState>, StateError> {
+        let m = GyroQuaternionMemory {
+            hold: self.hold.clone(),
+            increment: self.increment,
+            bias_used: self.bias_used,
+            accel_bias_before: self.accel_bias_before,
+            last_dt_s: self.last_dt_s,
+            nominal_dt_s: self.nominal_dt_s,
+            bias_scale: self.bias_scale,
+        };
+        PartState::new(self.name(), 1, &m).map(Some)
+    }
+
+    fn restore_part_state(
+        &mut self,
+        slot: &str,
+        state: Option<&PartState>,
+    ) -> Result<(), StateError> {
+        let m: GyroQuaternionMemory = magyq_state::load(slot, state, self.name(), 1)?;
+        self.hold.restore_from(&m.hold).map_err(|r| StateError::invalid(slot, r))?;
+        self.increment = m.increment;
+        self.bias_used = m.bias_used;
+        self.accel_bias_before = m.accel_bias_before;
+        self.last_dt_s = m.last_dt_s;
+        self.nominal_dt_s = m.nominal_dt_s;
+        self.bias_scale = m.bias_scale;
+        Ok(())
     }
 
     fn predict(

@@ -14,12 +14,13 @@ use magyq_ekf::{BlockKind, MatWriter, ModelError, ProcessModel, StateLayout};
 use magyq_geometry::{Quat, c_matrix, m_matrix, quat_from_rotation_vector, quat_mul};
 use magyq_sensors::Epoch;
 use magyq_spec::{KeyPath, SpecError};
+use magyq_state::{PartState, StateError};
 use nalgebra::{DMatrix, Matrix3, Matrix4, SMatrix, SVector, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::InitialGyroBias;
 use crate::attitude::{AttitudeProcess, InitialConditions, ProcessModelSpec};
-use crate::rate_hold::{GyroSample, RateHold, checked_dt};
+use crate::rate_hold::{GyroSample, RateHold, checked_dt, restore_hold, save_hold};
 use crate::rate_noise::{self, RateNoise, RateNoiseFields, blocks};
 use crate::so3::exp_jacobian;
 use crate::transition::Transition;
@@ -143,6 +144,19 @@ impl QuaternionKinematicsModel {
 impl ProcessModel<Epoch> for QuaternionKinematicsModel {
     fn name(&self) -> &str {
         "quaternion_kinematics"
+    }
+
+    fn part_state(&self) -> Result<Option<PartState>, StateError> {
+        save_hold(self.name(), &self.hold, self.increment)
+    }
+
+    fn restore_part_state(
+        &mut self,
+        slot: &str,
+        state: Option<&PartState>,
+    ) -> Result<(), StateError> {
+        let kind = self.name().to_owned();
+        restore_hold(slot, state, &kind, &mut self.hold, &mut self.increment)
     }
 
     fn predict(

@@ -15,6 +15,7 @@ use magyq_ekf::{BlockKind, MatWriter, ModelError, ProcessModel, StateLayout};
 use magyq_geometry::{Quat, h2, quat_from_rotation_vector, quat_mul};
 use magyq_sensors::Epoch;
 use magyq_spec::{KeyPath, SpecError};
+use magyq_state::{PartState, StateError};
 use nalgebra::{DMatrix, Matrix3, SMatrix, SVector, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -143,9 +144,39 @@ impl RotationErrorKinematicsModel {
     }
 }
 
+/// The memory of a [`RotationErrorKinematicsModel`].
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RotationErrorMemory {
+    hold: RateHold,
+    increment: Option<Quat>,
+    accumulated: AccumulatedTransition,
+}
+
 impl ProcessModel<Epoch> for RotationErrorKinematicsModel {
     fn name(&self) -> &str {
         "rotation_error_kinematics"
+    }
+
+    fn part_state(&self) -> Result<Option<PartState>, StateError> {
+        let m = RotationErrorMemory {
+            hold: self.hold.clone(),
+            increment: self.increment,
+            accumulated: self.accumulated,
+        };
+        PartState::new(self.name(), 1, &m).map(Some)
+    }
+
+    fn restore_part_state(
+        &mut self,
+        slot: &str,
+        state: Option<&PartState>,
+    ) -> Result<(), StateError> {
+        let m: RotationErrorMemory = magyq_state::load(slot, state, self.name(), 1)?;
+        self.hold.restore_from(&m.hold).map_err(|r| StateError::invalid(slot, r))?;
+        self.increment = m.increment;
+        self.accumulated = m.accumulated;
+        Ok(())
     }
 
     fn predict(

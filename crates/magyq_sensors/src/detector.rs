@@ -4,6 +4,7 @@ use std::fmt::Debug;
 
 use magyq_geometry::{Frame, Quat};
 use magyq_spec::{KeyPath, SpecError};
+use magyq_state::{PartState, StateError};
 use nalgebra::Vector3;
 
 use crate::{FieldState, ImuSample, StaticWindow};
@@ -33,6 +34,20 @@ pub trait Detector: Send {
     /// came from and the nav frame (a detector may learn Earth references here). No-op default.
     fn on_initialised(&mut self, q_nav_from_body: &Quat, window: &StaticWindow, frame: Frame) {
         let _ = (q_nav_from_body, window, frame);
+    }
+    /// The detector's memory (windows, periods, learned references), to resume a run exactly;
+    /// `None` (the default) for a detector without memory.
+    fn part_state(&self) -> Result<Option<PartState>, StateError> {
+        Ok(None)
+    }
+    /// Takes the memory [`Self::part_state`] saved; `slot` names the detector in errors. The
+    /// default accepts only `None`.
+    fn restore_part_state(
+        &mut self,
+        slot: &str,
+        state: Option<&PartState>,
+    ) -> Result<(), StateError> {
+        magyq_state::no_memory(slot, state)
     }
 }
 

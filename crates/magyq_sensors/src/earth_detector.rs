@@ -9,6 +9,7 @@
 
 use magyq_geometry::{Frame, Quat};
 use magyq_spec::{KeyPath, SpecError, non_negative};
+use magyq_state::{PartState, StateError};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -140,12 +141,36 @@ impl EarthDetector {
     }
 }
 
+/// The memory of an [`EarthDetector`].
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EarthMemory {
+    earth: Option<Vector3<f64>>,
+    last_in: bool,
+    period_id: u64,
+}
+
 impl Detector for EarthDetector {
     fn name(&self) -> &str {
         match self.field {
             FieldKind::Magnetic => "earth_magnetic",
             FieldKind::Acceleration => "earth_gravity",
         }
+    }
+
+    fn part_state(&self) -> Result<Option<PartState>, StateError> {
+        let m = EarthMemory { earth: self.earth, last_in: self.last_in, period_id: self.period_id };
+        PartState::new(self.name(), 1, &m).map(Some)
+    }
+
+    fn restore_part_state(
+        &mut self,
+        slot: &str,
+        state: Option<&PartState>,
+    ) -> Result<(), StateError> {
+        let m: EarthMemory = magyq_state::load(slot, state, self.name(), 1)?;
+        (self.earth, self.last_in, self.period_id) = (m.earth, m.last_in, m.period_id);
+        Ok(())
     }
 
     fn push(&mut self, input: &DetectorInput<'_>) -> FieldState {

@@ -7,7 +7,7 @@ use crate::ImuSample;
 use crate::since_reading::SinceReading;
 
 /// Output of a quasi-static field detector at one epoch (paper §5, Eqs 33–34).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct FieldState {
     /// The field is quasi-static at this epoch (inside a period).
     pub in_period: bool,
@@ -29,7 +29,7 @@ pub struct FieldState {
 /// then the updates run. The pipeline reuses one record from epoch to epoch
 /// ([`Epoch::start_next`]): until the chains are advanced (after the propagation), `mag_since`
 /// and `acc_since` still hold the previous epoch's; process models do not read them.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Epoch {
     /// Index of the sample in the input, from 0.
     pub index: u64,

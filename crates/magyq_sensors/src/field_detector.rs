@@ -3,6 +3,7 @@
 
 use magyq_geometry::{Frame, Quat, gravity_nav, h2};
 use magyq_spec::{KeyPath, SpecError, non_negative, positive};
+use magyq_state::{PartState, StateError};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -244,9 +245,45 @@ impl FieldDetector {
     }
 }
 
+/// The memory of a [`FieldDetector`].
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FieldMemory {
+    period: NormPeriod,
+    earth: Option<Vector3<f64>>,
+    reference: Option<Vector3<f64>>,
+    earth_now: bool,
+    period_id: u64,
+}
+
 impl Detector for FieldDetector {
     fn name(&self) -> &str {
         self.field.name()
+    }
+
+    fn part_state(&self) -> Result<Option<PartState>, StateError> {
+        let m = FieldMemory {
+            period: self.period.clone(),
+            earth: self.earth,
+            reference: self.reference,
+            earth_now: self.earth_now,
+            period_id: self.period_id,
+        };
+        PartState::new(self.field.name(), 1, &m).map(Some)
+    }
+
+    fn restore_part_state(
+        &mut self,
+        slot: &str,
+        state: Option<&PartState>,
+    ) -> Result<(), StateError> {
+        let m: FieldMemory = magyq_state::load(slot, state, self.field.name(), 1)?;
+        self.period.restore_from(&m.period).map_err(|r| StateError::invalid(slot, r))?;
+        self.earth = m.earth;
+        self.reference = m.reference;
+        self.earth_now = m.earth_now;
+        self.period_id = m.period_id;
+        Ok(())
     }
 
     fn push(&mut self, input: &DetectorInput<'_>) -> FieldState {

@@ -1,10 +1,12 @@
 //! Initialisation from the first static period (paper §4.2).
 
 use magyq_spec::{KeyPath, SpecError, positive};
+use magyq_state::{PartState, StateError};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use crate::init_window::{Means, Readings, RecentReadings};
+use crate::rest::RestMemory;
 use crate::{ImuSample, RestDetector, RestSpec};
 
 /// What to do when no static period is found within `timeout_s`.
@@ -88,6 +90,21 @@ pub enum InitError {
     },
 }
 
+/// Kind of the [`StaticInitializer`]'s saved memory.
+const INIT_KIND: &str = "static_init";
+
+/// The memory of a [`StaticInitializer`].
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct InitMemory {
+    rest: RestMemory,
+    t_first_s: Option<f64>,
+    t_last_s: Option<f64>,
+    recent: RecentReadings,
+    last_mag_b_ut: Option<Vector3<f64>>,
+    rejected: [u64; 2],
+}
+
 /// Watches samples until the first static period and returns its means (paper §4.2).
 #[derive(Debug, Clone)]
 pub struct StaticInitializer {
@@ -159,6 +176,36 @@ impl StaticInitializer {
             };
         }
         Ok(None)
+    }
+
+    /// The memory of the search (rest detector, window, times, counts), to resume it exactly.
+    pub fn part_state(&self) -> Result<PartState, StateError> {
+        let m = InitMemory {
+            rest: self.rest.memory(),
+            t_first_s: self.t_first_s,
+            t_last_s: self.t_last_s,
+            recent: self.recent.clone(),
+            last_mag_b_ut: self.last_mag_b_ut,
+            rejected: self.rejected,
+        };
+        PartState::new(INIT_KIND, 1, &m)
+    }
+
+    /// Takes the memory [`Self::part_state`] saved; `slot` names it in errors.
+    pub fn restore_part_state(
+        &mut self,
+        slot: &str,
+        state: Option<&PartState>,
+    ) -> Result<(), StateError> {
+        let m: InitMemory = magyq_state::load(slot, state, INIT_KIND, 1)?;
+        let invalid = |r: String| StateError::invalid(slot, r);
+        self.rest.restore_memory(&m.rest).map_err(invalid)?;
+        self.recent.restore_from(&m.recent).map_err(invalid)?;
+        self.t_first_s = m.t_first_s;
+        self.t_last_s = m.t_last_s;
+        self.last_mag_b_ut = m.last_mag_b_ut;
+        self.rejected = m.rejected;
+        Ok(())
     }
 
     /// Readings the returned window left out as outliers: `[accelerometer, magnetometer]`

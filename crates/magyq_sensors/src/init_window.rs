@@ -1,9 +1,10 @@
 //! The samples a static-period initialisation may average, kept until the period is found.
 
 use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
 
 /// One sample's finite readings (each sensor optional: multi-rate input).
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
 pub(crate) struct Readings {
     pub(crate) t_s: f64,
     pub(crate) acc: Option<Vector3<f64>>,
@@ -26,7 +27,7 @@ pub(crate) struct Means {
 
 /// A ring of the newest readings since the gyroscope became quiet, sized at build time (no
 /// allocation per sample); when full, the oldest reading leaves it.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub(crate) struct RecentReadings {
     ring: Vec<Readings>,
     head: usize,
@@ -37,6 +38,19 @@ impl RecentReadings {
     /// Room for `capacity` samples (at least 2).
     pub(crate) fn new(capacity: usize) -> Self {
         Self { ring: vec![Readings::default(); capacity.max(2)], head: 0, len: 0 }
+    }
+
+    /// Takes the readings of `saved` (same capacity, else the reason it does not fit).
+    pub(crate) fn restore_from(&mut self, saved: &RecentReadings) -> Result<(), String> {
+        let cap = self.ring.len();
+        if saved.ring.len() != cap || saved.head >= cap || saved.len > cap {
+            return Err(format!(
+                "initialisation window of {} readings does not fit the filter's {cap}",
+                saved.ring.len()
+            ));
+        }
+        self.clone_from(saved);
+        Ok(())
     }
 
     /// Forgets every reading.

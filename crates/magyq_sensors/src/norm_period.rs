@@ -2,6 +2,7 @@
 
 use magyq_spec::{KeyPath, SpecError, compact};
 use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
 
 /// Largest window a spec may size (`window_s · max_rate_hz`), samples (≈ 40 MB per ring).
 pub const MAX_WINDOW_SAMPLES: f64 = 1_000_000.0;
@@ -48,7 +49,7 @@ impl PeriodEvent {
     }
 }
 
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
 struct Entry {
     t_s: f64,
     norm: f64,
@@ -63,7 +64,7 @@ struct Entry {
 /// opens with ξ_ref = their mean norm and the mean payload as reference vector. Inside, each new
 /// norm is added to the running sum of Eq 33 and tested with Eq 34; a failure closes the period.
 /// Time-based, so it works at any and at varying sample rates. No allocation after construction.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct NormPeriod {
     window_s: f64,
     gamma1: f64,
@@ -72,6 +73,7 @@ pub struct NormPeriod {
     head: usize,
     len: usize,
     open: bool,
+    #[serde(with = "magyq_state::float")]
     xi_ref: f64,
     reference: Vector3<f64>,
     sum_sq_dev: f64,
@@ -116,6 +118,24 @@ impl NormPeriod {
     /// True while a period is open.
     pub fn is_open(&self) -> bool {
         self.open
+    }
+
+    /// Takes the memory of `saved` (a saved copy of this detector: same window, thresholds
+    /// and ring size, else the reason it does not fit).
+    pub fn restore_from(&mut self, saved: &NormPeriod) -> Result<(), String> {
+        let config = |p: &NormPeriod| (p.window_s, p.gamma1, p.gamma2, p.ring.len());
+        if config(saved) != config(self) {
+            return Err(format!(
+                "norm period (window_s, γ1, γ2, ring) {:?} does not match the filter's {:?}",
+                config(saved),
+                config(self)
+            ));
+        }
+        if saved.len > saved.ring.len() || saved.head >= saved.ring.len() {
+            return Err("norm period ring indices out of range".into());
+        }
+        self.clone_from(saved);
+        Ok(())
     }
 
     /// Forgets everything.

@@ -1,6 +1,7 @@
 //! Rest detector: the device is still (gyro quiet, specific force and field norms quasi-static).
 
 use magyq_spec::{KeyPath, SpecError, non_negative, positive};
+use magyq_state::{PartState, StateError};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -165,9 +166,56 @@ fn within(reference: Option<f64>, v: &Vector3<f64>, gamma2: f64) -> bool {
     reference.is_none_or(|xi| (v.norm() - xi).abs() < gamma2)
 }
 
+/// The memory of a [`RestDetector`].
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RestMemory {
+    acc: NormPeriod,
+    mag: NormPeriod,
+    gyro_quiet_since: Option<f64>,
+    periods: u64,
+    was_at_rest: bool,
+}
+
+impl RestDetector {
+    /// Its memory, to save.
+    pub(crate) fn memory(&self) -> RestMemory {
+        RestMemory {
+            acc: self.acc.clone(),
+            mag: self.mag.clone(),
+            gyro_quiet_since: self.gyro_quiet_since,
+            periods: self.periods,
+            was_at_rest: self.was_at_rest,
+        }
+    }
+
+    /// Takes a saved memory (the reason when it does not fit this detector).
+    pub(crate) fn restore_memory(&mut self, m: &RestMemory) -> Result<(), String> {
+        self.acc.restore_from(&m.acc)?;
+        self.mag.restore_from(&m.mag)?;
+        self.gyro_quiet_since = m.gyro_quiet_since;
+        self.periods = m.periods;
+        self.was_at_rest = m.was_at_rest;
+        Ok(())
+    }
+}
+
 impl Detector for RestDetector {
     fn name(&self) -> &str {
         "rest"
+    }
+
+    fn part_state(&self) -> Result<Option<PartState>, StateError> {
+        PartState::new("rest", 1, &self.memory()).map(Some)
+    }
+
+    fn restore_part_state(
+        &mut self,
+        slot: &str,
+        state: Option<&PartState>,
+    ) -> Result<(), StateError> {
+        let m: RestMemory = magyq_state::load(slot, state, "rest", 1)?;
+        self.restore_memory(&m).map_err(|r| StateError::invalid(slot, r))
     }
 
     fn push(&mut self, input: &DetectorInput<'_>) -> FieldState {

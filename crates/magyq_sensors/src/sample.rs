@@ -5,7 +5,7 @@ use nalgebra::Vector3;
 /// Readings of the co-aligned sensor triads at one instant (paper §3.2: one common body frame).
 ///
 /// A sensor that did not deliver at this instant is `None`; the pipeline never invents values.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct ImuSample {
     /// Time stamp, nanoseconds on the recording's clock.
     pub t_ns: i64,

@@ -23,7 +23,7 @@ use crate::epoch::{Epoch, FieldState};
 /// (M, C of Eq 5), built recursively: J_n = C(q̂_ω,n) J_{n−1} + s_n M(Q_{n−1}), likewise E.
 /// E − J b = 0 when every step used b; for one step Q = q̂_ω and J = s·I (Eq 42's −h3
 /// column scale). No allocation.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AccumulatedRotation {
     q: Quat,
     j: Matrix4<f64>,
@@ -139,7 +139,7 @@ impl StepRecord {
 /// since: what MARU (Eqs 40–42) and AGU (Eqs 44–46) need when that reading is several epochs
 /// old. The pipeline starts one at every epoch that has the sensor's reading (after its
 /// updates) and chains every following propagation into it.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SinceReading {
     /// The reading y(t_j), body frame (µT or m/s²).
     pub reading: Vector3<f64>,

@@ -14,4 +14,4 @@ pub mod float;
 mod part;
 
 pub use error::StateError;
-pub use part::{PartState, no_memory};
+pub use part::{PartState, load, no_memory};

@@ -55,6 +55,18 @@ impl PartState {
     }
 }
 
+/// The typed memory of the part at `slot` from its entry, which must be there.
+pub fn load<T: DeserializeOwned>(
+    slot: &str,
+    state: Option<&PartState>,
+    kind: &str,
+    version: u32,
+) -> Result<T, StateError> {
+    state
+        .ok_or_else(|| StateError::MissingPart { slot: slot.to_owned() })?
+        .load(slot, kind, version)
+}
+
 /// The restore of a part without memory: nothing to restore, and a state for it is an error.
 pub fn no_memory(slot: &str, state: Option<&PartState>) -> Result<(), StateError> {
     match state {
