@@ -5,7 +5,8 @@ use magyq_sensors::ImuSample;
 use crate::FilterError;
 
 /// Tracks the previous sample and yields Δt, refusing time that does not increase.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SampleClock {
     index: u64,
     previous: Option<ImuSample>,
@@ -47,7 +48,8 @@ impl SampleClock {
 /// resamples a slower magnetometer by repetition, as BROAD's does), not a new measurement: it is
 /// also delivered as `None` and counted, so updates that difference consecutive readings (MARU)
 /// never see a field that seems frozen while the gyroscope turns.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SanitizeCounts {
     /// Samples whose magnetometer triad repeated the previous one exactly.
     pub repeated_mag: u64,

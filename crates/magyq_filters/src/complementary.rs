@@ -15,6 +15,8 @@ use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::FilterError;
+use crate::state::{FilterState, PartsReader};
+use magyq_state::{PartState, StateError};
 
 /// How the filter obtains its first attitude.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -114,6 +116,25 @@ pub(crate) struct Starter {
 }
 
 impl Starter {
+    /// Saves the start's memory: its static window (`init`) and counter (`starter`).
+    pub(crate) fn save_into(&self, s: &mut FilterState) -> Result<(), StateError> {
+        if let Some(w) = &self.window {
+            s.put("init", Some(w.part_state()?));
+        }
+        s.put("starter", Some(PartState::new("starter", 1, &self.without_magnetometer)?));
+        Ok(())
+    }
+
+    /// Restores what [`Self::save_into`] saved.
+    pub(crate) fn restore_from(&mut self, parts: &mut PartsReader<'_>) -> Result<(), StateError> {
+        if let Some(w) = &mut self.window {
+            w.restore_part_state("init", parts.take("init"))?;
+        }
+        self.without_magnetometer =
+            magyq_state::load("starter", parts.take("starter"), "starter", 1)?;
+        Ok(())
+    }
+
     /// Validates `static_window` (always, so a bad table fails even when unused).
     pub(crate) fn build(
         mode: InitMode,
@@ -224,7 +245,8 @@ pub(crate) struct UpdateInputs {
 /// Unlike the EKF pipeline, a magnetometer triad repeated from the previous sample is used as is:
 /// the complementary filters hold no per-sample magnetic state and the reference implementations
 /// use every sample's (possibly held) field.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub(crate) struct InputPolicy {
     use_magnetometer: bool,
     last_gyro_b: Option<Vector3<f64>>,
@@ -237,6 +259,23 @@ pub(crate) struct InputPolicy {
 impl InputPolicy {
     pub(crate) fn new(use_magnetometer: bool) -> Self {
         Self { use_magnetometer, ..Self::default() }
+    }
+
+    /// Saves the policy's memory (held rate, counters) as `input_policy`.
+    pub(crate) fn save_into(&self, s: &mut FilterState) -> Result<(), StateError> {
+        s.put("input_policy", Some(PartState::new("input_policy", 1, self)?));
+        Ok(())
+    }
+
+    /// Restores what [`Self::save_into`] saved.
+    pub(crate) fn restore_from(&mut self, parts: &mut PartsReader<'_>) -> Result<(), StateError> {
+        let slot = "input_policy";
+        let saved: Self = magyq_state::load(slot, parts.take(slot), slot, 1)?;
+        if saved.use_magnetometer != self.use_magnetometer {
+            return Err(StateError::invalid(slot, "use_magnetometer differs from the filter's"));
+        }
+        *self = saved;
+        Ok(())
     }
 
     /// The sample with non-finite triads replaced by `None` (counted).

@@ -2,6 +2,9 @@
 
 use magyq_geometry::{Frame, Quat};
 use magyq_sensors::{ImuSample, SensorNeed, SensorSet};
+use magyq_state::StateError;
+
+use crate::state::FilterState;
 
 /// The estimate after one sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -117,6 +120,19 @@ pub trait Filter: Send {
     /// the last step.
     fn ekf(&self) -> Option<&magyq_ekf::Ekf> {
         None
+    }
+    /// Everything the filter keeps from one sample to the next (EKF state, detector windows,
+    /// clocks, the parts' memory, counters), to resume the run exactly with [`Self::restore`]
+    /// on a filter built from the same config. Scratch is not part of it. The default: the
+    /// filter cannot save its state ([`StateError::Unsupported`]).
+    fn state(&self) -> Result<FilterState, StateError> {
+        Err(StateError::Unsupported { filter: self.name().to_owned() })
+    }
+    /// Takes back a state [`Self::state`] saved; a state of another filter kind, config or
+    /// layout is an error, and on any error the filter is left as it was.
+    fn restore(&mut self, state: &FilterState) -> Result<(), StateError> {
+        let _ = state;
+        Err(StateError::Unsupported { filter: self.name().to_owned() })
     }
 }
 

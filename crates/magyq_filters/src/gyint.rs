@@ -9,7 +9,9 @@ use serde::{Deserialize, Serialize};
 use crate::clock::{SampleClock, SanitizeCounts};
 use crate::config::{BuildContext, FilterSpec};
 use crate::init::{initial_attitude, static_triad_needs};
+use crate::state::{FilterState, config_fingerprint, restore_or_roll_back};
 use crate::{Estimate, Filter, FilterError, RunSummary};
+use magyq_state::{PartState, StateError};
 
 /// Spec of `kind = "gyint"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -48,6 +50,7 @@ impl FilterSpec for GyIntSpec {
             gyro_held: 0,
             diag_names: vec!["initialised".to_owned()],
             diag: vec![0.0],
+            config: config_fingerprint("gyint", ctx.frame, self),
         }))
     }
 }
@@ -68,9 +71,62 @@ pub struct GyInt {
     gyro_held: u64,
     diag_names: Vec<String>,
     diag: Vec<f64>,
+    /// Fingerprint of the config, checked when a state is restored.
+    config: String,
+}
+
+/// The memory of a [`GyInt`] besides its static window.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GyIntMemory {
+    bias_b: Vector3<f64>,
+    clock: SampleClock,
+    bad: SanitizeCounts,
+    q: Option<Quat>,
+    initialised_at: Option<u64>,
+    last_gyro_b: Option<Vector3<f64>>,
+    gyro_held: u64,
+    #[serde(with = "magyq_state::float::vec")]
+    diag: Vec<f64>,
 }
 
 impl GyInt {
+    fn save_state(&self) -> Result<FilterState, StateError> {
+        let mut s = FilterState::new("gyint", &self.config);
+        s.put("init", Some(self.init.part_state()?));
+        let m = GyIntMemory {
+            bias_b: self.bias_b,
+            clock: self.clock.clone(),
+            bad: self.bad,
+            q: self.q,
+            initialised_at: self.initialised_at,
+            last_gyro_b: self.last_gyro_b,
+            gyro_held: self.gyro_held,
+            diag: self.diag.clone(),
+        };
+        s.put("filter", Some(PartState::new("gyint", 1, &m)?));
+        Ok(s)
+    }
+
+    fn restore_parts(&mut self, s: &FilterState) -> Result<(), StateError> {
+        let mut parts = s.reader();
+        let m: GyIntMemory = magyq_state::load("filter", parts.take("filter"), "gyint", 1)?;
+        if m.diag.len() != self.diag.len() {
+            return Err(StateError::invalid("filter", "diagnostics of another length"));
+        }
+        self.init.restore_part_state("init", parts.take("init"))?;
+        parts.finish()?;
+        self.bias_b = m.bias_b;
+        self.clock = m.clock;
+        self.bad = m.bad;
+        self.q = m.q;
+        self.initialised_at = m.initialised_at;
+        self.last_gyro_b = m.last_gyro_b;
+        self.gyro_held = m.gyro_held;
+        self.diag = m.diag;
+        Ok(())
+    }
+
     /// The nominal bias in use, rad/s.
     pub fn gyro_bias_b(&self) -> &Vector3<f64> {
         &self.bias_b
@@ -144,5 +200,15 @@ impl Filter for GyInt {
         counters.extend(self.init.counters());
         counters.push(("gyro_held".to_owned(), self.gyro_held));
         RunSummary { samples: self.clock.count(), initialised_at: self.initialised_at, counters }
+    }
+
+    fn state(&self) -> Result<FilterState, StateError> {
+        self.save_state()
+    }
+
+    fn restore(&mut self, state: &FilterState) -> Result<(), StateError> {
+        state.check("gyint", &self.config)?;
+        let before = self.save_state()?;
+        restore_or_roll_back(self, state, before, Self::restore_parts)
     }
 }

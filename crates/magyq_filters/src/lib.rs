@@ -14,6 +14,7 @@ pub mod overlay;
 pub mod pipeline;
 pub mod quest;
 pub mod quest_solver;
+pub mod state;
 pub mod time_gaps;
 
 pub use config::{BuildContext, ConfigError, FilterConfig, FilterFile, FilterSpec};
@@ -24,4 +25,5 @@ pub use mahony::{Mahony, MahonySpec};
 pub use pipeline::{DetectorsSpec, EkfFilter, EkfSpec};
 pub use quest::{QuestDetectorsSpec, QuestFilter, QuestSpec};
 pub use quest_solver::{Observation, QuestError, QuestSolution, quest};
+pub use state::{FilterState, STATE_FORMAT, config_fingerprint};
 pub use time_gaps::{GapPolicy, TimeGapSpec};

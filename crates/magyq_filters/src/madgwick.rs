@@ -36,7 +36,11 @@ use crate::complementary::{
     rate_of,
 };
 use crate::config::{BuildContext, FilterSpec};
+use crate::state::{FilterState, config_fingerprint, restore_or_roll_back};
 use crate::{Estimate, Filter, FilterError, RunSummary};
+use magyq_state::StateError;
+
+mod memory;
 
 /// Spec of `kind = "madgwick"`.
 ///
@@ -105,6 +109,8 @@ pub struct Madgwick {
     initialised_at: Option<u64>,
     diag_names: Vec<String>,
     diag: Vec<f64>,
+    /// Fingerprint of the config, checked when a state is restored.
+    config: String,
 }
 
 impl Madgwick {
@@ -124,6 +130,7 @@ impl Madgwick {
             initialised_at: None,
             diag_names: DIAGNOSTICS.iter().map(|s| (*s).to_owned()).collect(),
             diag: vec![0.0, 0.0, f64::NAN, f64::NAN],
+            config: config_fingerprint("madgwick", ctx.frame, spec),
         })
     }
 
@@ -261,6 +268,16 @@ impl Filter for Madgwick {
                 .starter
                 .counters(self.policy.counters(self.starter.without_magnetometer)),
         }
+    }
+
+    fn state(&self) -> Result<FilterState, StateError> {
+        self.save_state()
+    }
+
+    fn restore(&mut self, state: &FilterState) -> Result<(), StateError> {
+        state.check("madgwick", &self.config)?;
+        let before = self.save_state()?;
+        restore_or_roll_back(self, state, before, Self::restore_parts)
     }
 }
 

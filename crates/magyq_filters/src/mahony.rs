@@ -29,7 +29,11 @@ use crate::complementary::{
     rate_of,
 };
 use crate::config::{BuildContext, FilterSpec};
+use crate::state::{FilterState, config_fingerprint, restore_or_roll_back};
 use crate::{Estimate, Filter, FilterError, RunSummary};
+use magyq_state::StateError;
+
+mod memory;
 
 /// Spec of `kind = "mahony"`.
 ///
@@ -104,6 +108,8 @@ pub struct Mahony {
     initialised_at: Option<u64>,
     diag_names: Vec<String>,
     diag: Vec<f64>,
+    /// Fingerprint of the config, checked when a state is restored.
+    config: String,
 }
 
 impl Mahony {
@@ -130,6 +136,7 @@ impl Mahony {
             initialised_at: None,
             diag_names: DIAGNOSTICS.iter().map(|s| (*s).to_owned()).collect(),
             diag,
+            config: config_fingerprint("mahony", ctx.frame, spec),
         })
     }
 
@@ -229,6 +236,16 @@ impl Filter for Mahony {
                 .starter
                 .counters(self.policy.counters(self.starter.without_magnetometer)),
         }
+    }
+
+    fn state(&self) -> Result<FilterState, StateError> {
+        self.save_state()
+    }
+
+    fn restore(&mut self, state: &FilterState) -> Result<(), StateError> {
+        state.check("mahony", &self.config)?;
+        let before = self.save_state()?;
+        restore_or_roll_back(self, state, before, Self::restore_parts)
     }
 }
 

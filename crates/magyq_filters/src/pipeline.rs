@@ -16,7 +16,10 @@ use serde::{Deserialize, Serialize};
 use crate::clock::{SampleClock, SanitizeCounts};
 use crate::config::{BuildContext, FilterSpec};
 use crate::init::{initial_attitude, static_triad_needs};
+use crate::state::FilterState;
 use crate::{Estimate, Filter, FilterError, RunSummary};
+
+mod memory;
 
 /// The two field detectors of paper §5, both optional, and how far their periods bridge
 /// epochs without the sensor's reading.
@@ -116,7 +119,7 @@ pub mod status {
 }
 
 /// Per-update counters of a run.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
 struct UpdateCounts {
     applied: u64,
     gated: u64,
@@ -149,7 +152,7 @@ impl UpdateCounts {
 /// The chain itself lives in the pipeline's epoch record (`Epoch::mag_since` / `acc_since`,
 /// the `chain` argument below) and is advanced there in place; only a chain too old for the
 /// updates is parked here.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
 struct GapTracker {
     /// A chain older than `max_gap_s`, moved out of the epoch record so that the updates do
     /// not see it; it still counts `too_long` until the next reading restarts the chain (its
@@ -253,6 +256,8 @@ pub struct EkfFilter {
     p_scratch: Vec<f64>,
     /// `EkfSpec::defer_covariance`.
     defer_covariance: bool,
+    /// Fingerprint of the config (`config_fingerprint`), checked when a state is restored.
+    config: String,
 }
 
 impl std::fmt::Debug for EkfFilter {
@@ -361,6 +366,7 @@ impl EkfFilter {
             diag_x,
             diag_p,
             p_scratch,
+            config: crate::state::config_fingerprint("ekf", ctx.frame, spec),
         })
     }
 
@@ -514,6 +520,16 @@ impl Filter for EkfFilter {
 
     fn ekf(&self) -> Option<&Ekf> {
         Some(&self.ekf)
+    }
+
+    fn state(&self) -> Result<FilterState, magyq_state::StateError> {
+        self.save_state()
+    }
+
+    fn restore(&mut self, state: &FilterState) -> Result<(), magyq_state::StateError> {
+        state.check("ekf", &self.config)?;
+        let before = self.save_state()?;
+        crate::state::restore_or_roll_back(self, state, before, Self::restore_parts)
     }
 
     fn summary(&self) -> RunSummary {

@@ -22,7 +22,11 @@ use crate::clock::{SampleClock, SanitizeCounts};
 use crate::config::{BuildContext, FilterSpec};
 use crate::init::{initial_attitude, static_triad_needs};
 use crate::quest_solver::{Observation, QuestError, quest};
+use crate::state::{FilterState, config_fingerprint, restore_or_roll_back};
 use crate::{Estimate, Filter, FilterError, RunSummary};
+use magyq_state::StateError;
+
+mod memory;
 
 /// The two field detectors QUEST waits for; only periods with an Earth reference are used.
 #[derive(Debug, Serialize, Deserialize)]
@@ -149,11 +153,12 @@ impl FilterSpec for QuestSpec {
             counts: Counts::default(),
             diag_names: DIAG_NAMES.iter().map(|s| (*s).to_owned()).collect(),
             diag: vec![f64::NAN; DIAG_NAMES.len()],
+            config: config_fingerprint("quest", ctx.frame, self),
         }))
     }
 }
 
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
 struct Counts {
     gyro_held: u64,
     quest: u64,
@@ -184,6 +189,8 @@ pub struct QuestFilter {
     counts: Counts,
     diag_names: Vec<String>,
     diag: Vec<f64>,
+    /// Fingerprint of the config, checked when a state is restored.
+    config: String,
 }
 
 impl std::fmt::Debug for QuestFilter {
@@ -377,6 +384,16 @@ impl Filter for QuestFilter {
             counters.push((name.to_owned(), v));
         }
         RunSummary { samples: self.clock.count(), initialised_at: self.initialised_at, counters }
+    }
+
+    fn state(&self) -> Result<FilterState, StateError> {
+        self.save_state()
+    }
+
+    fn restore(&mut self, state: &FilterState) -> Result<(), StateError> {
+        state.check("quest", &self.config)?;
+        let before = self.save_state()?;
+        restore_or_roll_back(self, state, before, Self::restore_parts)
     }
 }
 

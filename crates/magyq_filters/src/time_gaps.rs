@@ -7,7 +7,9 @@ use magyq_spec::{KeyPath, SpecError, positive};
 use serde::{Deserialize, Serialize};
 
 use crate::config::{BuildContext, FilterSpec};
+use crate::state::FilterState;
 use crate::{Estimate, Filter, FilterError, RunSummary};
+use magyq_state::{PartState, StateError};
 
 /// What a gap longer than [`TimeGapSpec::max_s`] does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -113,6 +115,25 @@ struct GapGuard {
     without_estimate: u64,
 }
 
+/// Slot and kind of the guard's memory in a state.
+const GAPS: &str = "time_gaps";
+
+/// The memory of a [`GapGuard`], with its limit and policy (checked on restore).
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GapMemory {
+    max_ns: i64,
+    reinitialise: bool,
+    prev_t_ns: Option<i64>,
+    samples: u64,
+    offset: u64,
+    first_initialised_at: Option<u64>,
+    earlier: Vec<(String, u64)>,
+    gaps: u64,
+    waiting_after_gap: bool,
+    without_estimate: u64,
+}
+
 impl GapGuard {
     /// Starts a new instance at sample `index` after a gap.
     fn restart(
@@ -205,6 +226,48 @@ impl Filter for GapGuard {
 
     fn ekf(&self) -> Option<&magyq_ekf::Ekf> {
         self.inner.ekf()
+    }
+
+    fn state(&self) -> Result<FilterState, StateError> {
+        let mut s = self.inner.state()?;
+        let m = GapMemory {
+            max_ns: self.max_ns,
+            reinitialise: self.rebuild.is_some(),
+            prev_t_ns: self.prev_t_ns,
+            samples: self.samples,
+            offset: self.offset,
+            first_initialised_at: self.first_initialised_at,
+            earlier: self.earlier.clone(),
+            gaps: self.gaps,
+            waiting_after_gap: self.waiting_after_gap,
+            without_estimate: self.without_estimate,
+        };
+        if s.parts.contains_key(GAPS) {
+            return Err(StateError::invalid(GAPS, "the filter uses this slot itself"));
+        }
+        s.put(GAPS, Some(PartState::new(GAPS, 1, &m)?));
+        Ok(s)
+    }
+
+    /// The guard's memory is checked first, then the filter's restored (which leaves it as it
+    /// was on an error), then the guard's taken.
+    fn restore(&mut self, state: &FilterState) -> Result<(), StateError> {
+        let mut inner = state.clone();
+        let m: GapMemory = magyq_state::load(GAPS, inner.parts.remove(GAPS).as_ref(), GAPS, 1)?;
+        if (m.max_ns, m.reinitialise) != (self.max_ns, self.rebuild.is_some()) {
+            let reason = "time_gaps max_s or on_gap differs from the filter's config";
+            return Err(StateError::invalid(GAPS, reason));
+        }
+        self.inner.restore(&inner)?;
+        self.prev_t_ns = m.prev_t_ns;
+        self.samples = m.samples;
+        self.offset = m.offset;
+        self.first_initialised_at = m.first_initialised_at;
+        self.earlier = m.earlier;
+        self.gaps = m.gaps;
+        self.waiting_after_gap = m.waiting_after_gap;
+        self.without_estimate = m.without_estimate;
+        Ok(())
     }
 
     fn why_not_initialised(&self) -> Option<String> {

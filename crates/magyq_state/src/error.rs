@@ -3,6 +3,12 @@
 /// A state that does not fit the filter (or part) it is restored into, or that is not valid.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum StateError {
+    /// The filter cannot save or restore its state.
+    #[error("filter `{filter}` cannot save or restore its state")]
+    Unsupported {
+        /// The filter's name.
+        filter: String,
+    },
     /// The state text is not a valid state (JSON syntax, a missing or unknown field, a type).
     #[error("state is not readable: {reason}")]
     Unreadable {

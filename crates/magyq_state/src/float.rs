@@ -54,3 +54,34 @@ pub mod option {
         Ok(Option::<Wrap>::deserialize(d)?.map(|w| w.0))
     }
 }
+
+/// The same for `Vec<f64>` (diagnostics, which hold NaN where a value is not defined).
+pub mod vec {
+    use serde::ser::SerializeSeq;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    #[derive(serde::Deserialize)]
+    struct Wrap(#[serde(with = "super")] f64);
+
+    struct One(f64);
+
+    impl serde::Serialize for One {
+        fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+            super::serialize(&self.0, s)
+        }
+    }
+
+    /// Serialises `v`.
+    pub fn serialize<S: Serializer>(v: &[f64], s: S) -> Result<S::Ok, S::Error> {
+        let mut seq = s.serialize_seq(Some(v.len()))?;
+        for &x in v {
+            seq.serialize_element(&One(x))?;
+        }
+        seq.end()
+    }
+
+    /// Deserialises a value written by [`serialize`].
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+        Ok(Vec::<Wrap>::deserialize(d)?.into_iter().map(|w| w.0).collect())
+    }
+}

@@ -1,0 +1,52 @@
+//! The saved state of a [`Madgwick`] filter.
+
+use magyq_geometry::Quat;
+use magyq_state::{PartState, StateError};
+use serde::{Deserialize, Serialize};
+
+use super::Madgwick;
+use crate::clock::SampleClock;
+use crate::state::FilterState;
+
+/// The filter's own memory (the start and input policy save theirs).
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MadgwickMemory {
+    clock: SampleClock,
+    q_e: Option<Quat>,
+    initialised_at: Option<u64>,
+    #[serde(with = "magyq_state::float::vec")]
+    diag: Vec<f64>,
+}
+
+impl Madgwick {
+    pub(super) fn save_state(&self) -> Result<FilterState, StateError> {
+        let mut s = FilterState::new("madgwick", &self.config);
+        self.starter.save_into(&mut s)?;
+        self.policy.save_into(&mut s)?;
+        let m = MadgwickMemory {
+            clock: self.clock.clone(),
+            q_e: self.q_e,
+            initialised_at: self.initialised_at,
+            diag: self.diag.clone(),
+        };
+        s.put("filter", Some(PartState::new("madgwick", 1, &m)?));
+        Ok(s)
+    }
+
+    pub(super) fn restore_parts(&mut self, s: &FilterState) -> Result<(), StateError> {
+        let mut parts = s.reader();
+        let m: MadgwickMemory = magyq_state::load("filter", parts.take("filter"), "madgwick", 1)?;
+        if m.diag.len() != self.diag.len() {
+            return Err(StateError::invalid("filter", "diagnostics of another length"));
+        }
+        self.starter.restore_from(&mut parts)?;
+        self.policy.restore_from(&mut parts)?;
+        parts.finish()?;
+        self.clock = m.clock;
+        self.q_e = m.q_e;
+        self.initialised_at = m.initialised_at;
+        self.diag = m.diag;
+        Ok(())
+    }
+}
