@@ -16,6 +16,7 @@ pub use magyq_process as process;
 pub use magyq_sensors as sensors;
 pub use magyq_sim as sim;
 pub use magyq_spec as spec;
+pub use magyq_state as state;
 pub use magyq_tune as tune;
 
 /// Forces every crate that registers TOML kinds to be linked, and returns their names.

@@ -142,6 +142,17 @@ class Filter:
         """Why the streaming filter has not initialised yet, or None once it has."""
     def reset(self) -> None:
         """Starts the streaming filter of :meth:`step` again from the config."""
+    def state(self) -> str:
+        """The streaming filter's state after the last :meth:`step`, as JSON text (picklable).
+
+        :meth:`set_state` on a filter of the same config resumes from it bit for bit.
+        """
+    def set_state(self, state: Union[str, bytes]) -> None:
+        """Puts the streaming filter in a state :meth:`state` returned.
+
+        A state of another config, or a corrupted one, raises :class:`ConfigError` and leaves
+        the streaming filter as it was.
+        """
 
 class Recording:
     """A recording read into arrays by :func:`read`; NaN rows where a sensor has no reading."""

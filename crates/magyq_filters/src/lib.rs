@@ -21,6 +21,7 @@ pub use config::{BuildContext, ConfigError, FilterConfig, FilterFile, FilterSpec
 pub use filter::{Estimate, Filter, FilterError, RunSummary, unmet_needs};
 pub use gyint::{GyInt, GyIntSpec};
 pub use madgwick::{Madgwick, MadgwickSpec};
+pub use magyq_state::StateError;
 pub use mahony::{Mahony, MahonySpec};
 pub use pipeline::{DetectorsSpec, EkfFilter, EkfSpec};
 pub use quest::{QuestDetectorsSpec, QuestFilter, QuestSpec};

@@ -5,7 +5,7 @@ use std::panic::AssertUnwindSafe;
 use std::sync::Mutex;
 
 use magyq_eval::{RunError, RunReport, run_filter};
-use magyq_filters::{Filter, unmet_needs};
+use magyq_filters::{Filter, FilterState, StateError, unmet_needs};
 use magyq_geometry::{Frame, Quat};
 use magyq_io::{Record, Truth};
 use magyq_sensors::{ImuSample, Sensor, SensorSet};
@@ -382,6 +382,37 @@ impl PyFilter {
         Ok(stream.filter.why_not_initialised())
     }
 
+    /// The streaming filter's state after the last `step()`, as JSON text (a `str`, so it
+    /// pickles): `set_state()` on a filter of the same config resumes from it bit for bit.
+    fn state(&self, py: Python<'_>) -> PyResult<String> {
+        let stream = self
+            .stream
+            .lock()
+            .map_err(|_| run_error(py, "the streaming filter failed earlier".to_owned(), None))?;
+        stream.filter.state().and_then(|s| s.to_json()).map_err(|e| self.state_error(py, &e))
+    }
+
+    /// Puts the streaming filter in a state `state()` returned (`str` or `bytes` of its JSON).
+    /// A state of another config, or a corrupted one, raises `magyq.ConfigError` and leaves
+    /// the streaming filter as it was.
+    fn set_state(&self, py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<()> {
+        let text: String = match state.cast::<pyo3::types::PyBytes>() {
+            Ok(b) => String::from_utf8(b.as_bytes().to_vec())
+                .map_err(|e| PyValueError::new_err(format!("state: not UTF-8 ({e})")))?,
+            Err(_) => state.extract::<String>().map_err(|_| {
+                pyo3::exceptions::PyTypeError::new_err("state must be str or bytes (from state())")
+            })?,
+        };
+        let parsed = FilterState::from_json(&text).map_err(|e| self.state_error(py, &e))?;
+        let mut stream = self
+            .stream
+            .lock()
+            .map_err(|_| run_error(py, "the streaming filter failed earlier".to_owned(), None))?;
+        stream.filter.restore(&parsed).map_err(|e| self.state_error(py, &e))?;
+        stream.index = stream.filter.summary().samples;
+        Ok(())
+    }
+
     /// Starts the streaming filter of `step()` again from the config.
     fn reset(&self, py: Python<'_>) -> PyResult<()> {
         let filter = self.loaded.cfg.build().map_err(|e| {
@@ -472,6 +503,16 @@ impl RunResult {
 }
 
 impl PyFilter {
+    /// A `magyq.ConfigError` for a state that does not fit this filter's config.
+    fn state_error(&self, py: Python<'_>, e: &StateError) -> PyErr {
+        let err = crate::errors::ConfigError::new_err(format!("{}: {e}", self.loaded.source));
+        let v = err.value(py);
+        let _ = v.setattr("file", self.loaded.source.clone());
+        let _ = v.setattr("line", None::<usize>);
+        let _ = v.setattr("key_path", None::<String>);
+        err
+    }
+
     /// The config's `[input]` table (the default mapping when it has none).
     pub(crate) fn input_spec(&self) -> magyq_io::InputSpec {
         self.loaded.cfg.input.clone().unwrap_or_default()
