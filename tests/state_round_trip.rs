@@ -112,9 +112,37 @@ fn check_resume(entry: &ConfigEntry, samples: &[ImuSample], want: &Reference, sp
     }
 }
 
-/// Split points: before initialisation, early, mid-run and late.
-fn splits(len: usize) -> [usize; 4] {
-    [40, len / 7, len / 2, len - len / 9]
+/// Resumes a fresh filter from the uninterrupted run's state every `stride` samples (phases
+/// vary: the stride is prime), steps it `window` samples beside the uninterrupted one and
+/// compares every step and the state at the end of the window; one pass over the samples.
+fn check_dense_resumes(entry: &ConfigEntry, samples: &[ImuSample], stride: usize, window: usize) {
+    let name = &entry.source;
+    let mut whole = entry.config.build().unwrap();
+    let mut resumed: Vec<(usize, Box<dyn Filter>)> = Vec::new();
+    for (i, s) in samples.iter().enumerate() {
+        if i % stride == stride / 2 {
+            let json = whole.state().unwrap().to_json().unwrap();
+            let mut f = entry.config.build().unwrap();
+            f.restore(&FilterState::from_json(&json).unwrap())
+                .unwrap_or_else(|e| panic!("{name} at {i}: {e}"));
+            resumed.push((i, f));
+        }
+        let want = step_bits(whole.as_mut(), s);
+        for (from, f) in &mut resumed {
+            assert!(step_bits(f.as_mut(), s) == want, "{name}: resumed at {from}, differs at {i}");
+        }
+        if resumed.iter().any(|(from, _)| i + 1 - from >= window) {
+            let end = whole.state().unwrap().to_json().unwrap();
+            resumed.retain(|(from, f)| {
+                let done = i + 1 - from >= window;
+                if done {
+                    let got = f.state().unwrap().to_json().unwrap();
+                    assert!(got == end, "{name}: resumed at {from}, state differs after {i}");
+                }
+                !done
+            });
+        }
+    }
 }
 
 #[test]
@@ -123,9 +151,10 @@ fn every_shipped_config_resumes_bit_for_bit_on_the_trial() {
     for (_, entry) in shipped() {
         let want = reference(&entry, &samples);
         assert!(want.summary.initialised_at.is_some(), "{}: never initialised", entry.source);
-        for split in splits(samples.len()) {
+        for split in [40, samples.len() / 2] {
             check_resume(&entry, &samples, &want, split);
         }
+        check_dense_resumes(&entry, &samples, 997, 1500);
     }
 }
 
@@ -137,9 +166,10 @@ fn every_shipped_config_resumes_bit_for_bit_on_multirate_input_with_a_gap() {
         let want = reference(&entry, &samples);
         let gaps = want.summary.counters.iter().find(|(k, _)| k == "time_gaps.reinitialised");
         assert_eq!(gaps.map(|g| g.1), Some(1), "{}: the gap restarts the filter", entry.source);
-        for split in [gap_at - 300, gap_at + 5, gap_at + 2000] {
+        for split in [gap_at - 300, gap_at + 5] {
             check_resume(&entry, &samples, &want, split);
         }
+        check_dense_resumes(&entry, &samples, 1499, 1200);
     }
 }
 
