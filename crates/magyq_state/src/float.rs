@@ -1,5 +1,6 @@
 //! Serde of an `f64` that may be NaN or ±∞ (JSON numbers cannot hold them): finite values as
-//! numbers, the others as the strings `"NaN"`, `"inf"`, `"-inf"`. Use with
+//! numbers, the others as the strings `"NaN"`, `"inf"`, `"-inf"` (a NaN other than
+//! `f64::NAN` as `"NaN:"` and its 16 hex digits, so every bit comes back). Use with
 //! `#[serde(with = "magyq_state::float")]`; [`option`] does the same for `Option<f64>`.
 
 use serde::de::Error;
@@ -9,7 +10,8 @@ use serde::{Deserialize, Deserializer, Serializer};
 pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
     match *v {
         v if v.is_finite() => s.serialize_f64(v),
-        v if v.is_nan() => s.serialize_str("NaN"),
+        v if v.is_nan() && v.to_bits() == f64::NAN.to_bits() => s.serialize_str("NaN"),
+        v if v.is_nan() => s.serialize_str(&format!("NaN:{:016x}", v.to_bits())),
         v if v > 0.0 => s.serialize_str("inf"),
         _ => s.serialize_str("-inf"),
     }
@@ -28,10 +30,16 @@ pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
         "NaN" => Ok(f64::NAN),
         "inf" => Ok(f64::INFINITY),
         "-inf" => Ok(f64::NEG_INFINITY),
-        _ => Err(D::Error::custom(format!(
-            "expected a number or \"NaN\"/\"inf\"/\"-inf\", found {text:?}"
-        ))),
+        t => nan_with_bits(t).ok_or_else(|| {
+            D::Error::custom(format!("expected a number or \"NaN\"/\"inf\"/\"-inf\", found {t:?}"))
+        }),
     }
+}
+
+/// The NaN of a `"NaN:<16 hex digits>"` text.
+fn nan_with_bits(text: &str) -> Option<f64> {
+    let bits = u64::from_str_radix(text.strip_prefix("NaN:")?, 16).ok()?;
+    Some(f64::from_bits(bits)).filter(|v| v.is_nan())
 }
 
 /// The same for `Option<f64>` (`null` is `None`).

@@ -88,13 +88,14 @@ mod tests {
 
     #[test]
     fn round_trip_keeps_every_bit_and_checks_kind_and_version() {
-        let m = Memory { count: 3, last: f64::NAN };
+        let odd_nan = f64::from_bits(0xfff8_0000_0000_0001);
+        let m = Memory { count: 3, last: odd_nan };
         let s = PartState::new("lp", 1, &m).unwrap();
         let text = serde_json::to_string(&s).unwrap();
         let back: PartState = serde_json::from_str(&text).unwrap();
         let got: Memory = back.load("slot", "lp", 1).unwrap();
         assert_eq!(got.count, 3);
-        assert!(got.last.is_nan());
+        assert_eq!(got.last.to_bits(), odd_nan.to_bits());
         assert!(matches!(
             back.load::<Memory>("slot", "other", 1),
             Err(StateError::PartKind { .. })
