@@ -14,15 +14,17 @@
 //! [earth]                   # EarthSpec
 //! [[magnetic]]              # SourceSpec, any number
 //! [gait]                    # GaitSpec
-//! [hand]                    # HandSpec
+//! [hand]                    # HandSpec (carry = "texting" | "swinging", [hand.swing])
 //! [sensors]                 # SensorsSpec (profile file + overrides)
 //! [[phases]]                # PhaseSpec, in order
 //! ```
 
+mod carry;
 mod motion;
 mod phase;
 mod sensors;
 
+pub use carry::{Carry, SwingSpec};
 pub use motion::{GaitSpec, HandSpec};
 pub use phase::{Holding, PhaseSpec};
 pub use sensors::{ResolveError, SensorModels, SensorsSpec};

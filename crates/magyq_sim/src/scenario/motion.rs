@@ -5,6 +5,8 @@ use magyq_spec::{
 };
 use serde::{Deserialize, Serialize};
 
+use super::carry::{Carry, SwingSpec};
+
 /// `[gait]`: walking speed, cadence, turns and the gait-induced motion of the hand.
 ///
 /// The gait motion is scaled by speed / `speed_m_s`, so it fades in and out with the walk. The
@@ -91,6 +93,11 @@ impl GaitSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct HandSpec {
+    /// Carrying mode while standing and walking: "texting" (the `hold_*` pose) or "swinging"
+    /// (`[hand.swing]`). Default "texting".
+    pub carry: Carry,
+    /// The swinging arm of `carry = "swinging"`.
+    pub swing: SwingSpec,
     /// Roll of the texting position, deg. Default 0.
     pub hold_roll_deg: f64,
     /// Pitch of the texting position (top edge up), deg. Default 20.
@@ -126,6 +133,8 @@ pub struct HandSpec {
 impl Default for HandSpec {
     fn default() -> Self {
         Self {
+            carry: Carry::Texting,
+            swing: SwingSpec::default(),
             hold_roll_deg: 0.0,
             hold_pitch_deg: 20.0,
             hold_height_m: 1.2,
@@ -170,6 +179,7 @@ impl HandSpec {
         non_negative(path, "sway_m", self.sway_m)?;
         non_negative(path, "tremor_deg", self.tremor_deg)?;
         non_negative(path, "tremor_m", self.tremor_m)?;
+        self.swing.validate(&path.key("swing"))?;
         band(path, "sway_band_hz", &self.sway_band_hz)?;
         band(path, "tremor_band_hz", &self.tremor_band_hz)
     }

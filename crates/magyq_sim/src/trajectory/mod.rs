@@ -1,6 +1,7 @@
 //! Trajectories: the walker's path in time ([`walk`], [`timeline`]), the hand holding the device
 //! ([`hand`]), combined into the device's exact [`Kinematics`] by [`Trajectory::at`].
 
+mod arm;
 pub mod hand;
 mod quadrature;
 pub mod timeline;
@@ -11,7 +12,7 @@ use magyq_spec::SpecError;
 use crate::jet::{Jet, Jet3};
 use crate::kinematics::{Kinematics, attitude_and_rate};
 use crate::rng::{Normal, Stream};
-use crate::scenario::{GaitSpec, HandSpec, ScenarioSpec};
+use crate::scenario::{Carry, GaitSpec, HandSpec, ScenarioSpec};
 use hand::{HandMotion, step_phase};
 use timeline::Timeline;
 
@@ -55,14 +56,32 @@ impl Trajectory {
         let pos = |i: usize| sway.position[i] + gait.position[i];
         let c = Jet::constant;
         let table = Jet::constant(1.0) - h;
-        let roll = table.scale(hs.table_roll_deg.to_radians())
-            + h * (c(hs.hold_roll_deg.to_radians()) + off(0));
-        let pitch = table.scale(hs.table_pitch_deg.to_radians())
-            + h * (c(hs.hold_pitch_deg.to_radians()) + off(1));
+        // the pose in the hand: (roll, pitch, forward, right, height above the floor)
+        let (hold_roll, hold_pitch, hold_fwd, hold_right, hold_down) = match hs.carry {
+            Carry::Texting => (
+                c(hs.hold_roll_deg.to_radians()),
+                c(hs.hold_pitch_deg.to_radians()),
+                c(hs.hold_forward_m),
+                c(0.0),
+                c(-hs.hold_height_m),
+            ),
+            Carry::Swinging => {
+                let arm = arm::arm_pose(&hs.swing, phi, weight);
+                (
+                    c(hs.swing.roll_deg.to_radians()),
+                    arm.pitch,
+                    arm.forward,
+                    c(hs.swing.shoulder_right_m),
+                    arm.down - c(hs.swing.shoulder_height_m),
+                )
+            }
+        };
+        let roll = table.scale(hs.table_roll_deg.to_radians()) + h * (hold_roll + off(0));
+        let pitch = table.scale(hs.table_pitch_deg.to_radians()) + h * (hold_pitch + off(1));
         let yaw = w.heading + table.scale(hs.table_yaw_deg.to_radians()) + h * off(2);
-        let fwd = table.scale(hs.table_forward_m) + h * (c(hs.hold_forward_m) + pos(0));
-        let right = h * pos(1);
-        let down = -(table.scale(hs.table_height_m) + h.scale(hs.hold_height_m)) + h * pos(2);
+        let fwd = table.scale(hs.table_forward_m) + h * (hold_fwd + pos(0));
+        let right = h * (hold_right + pos(1));
+        let down = -table.scale(hs.table_height_m) + h * (hold_down + pos(2));
         let (s, co) = (w.heading.sin(), w.heading.cos());
         let position = Jet3([w.north + fwd * co - right * s, w.east + fwd * s + right * co, down]);
         let (q, omega_b) = attitude_and_rate(roll, pitch, yaw);
