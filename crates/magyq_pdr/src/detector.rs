@@ -16,6 +16,9 @@
 //! 4. A walking bout starts after `confirm_steps` peaks without a gap over `max_gap_s`; the
 //!    buffered peaks of the bout are then emitted with their own times, so no step is lost to
 //!    the confirmation, and isolated peaks (a phone put down, a bump) are never counted.
+//! 5. An interval of a bout longer than `max_step_interval_s` (walking cadence is above
+//!    1.1 steps/s) holds a step its peaks missed — one leg's weak peak, or a swinging arm
+//!    whose norm peaks once per stride — emitted at the interval's midpoint.
 //!
 //! No heap allocation: the confirmation buffer is a fixed array.
 
@@ -25,6 +28,8 @@ use crate::PdrError;
 
 /// Largest `confirm_steps` (size of the fixed confirmation buffer).
 pub const MAX_CONFIRM_STEPS: usize = 16;
+/// Most steps one `push` or `finish` can return (a bout's buffer with its filled steps).
+pub const MAX_STEPS_PER_PUSH: usize = 2 * MAX_CONFIRM_STEPS + 2;
 
 /// Step-detector parameters (`[detector]` of a PDR config). Defaults: chosen on the Oxford
 /// step-counter walks with the leave-one-user-out protocol of `magyq eval --dataset oxford`.
@@ -51,6 +56,11 @@ pub struct DetectorParams {
     pub max_gap_s: f64,
     /// Peaks needed to start a bout (1 … 16). Default 4.
     pub confirm_steps: usize,
+    /// An interval between peaks of a bout longer than this (walking cadence stays above
+    /// 1 / this) holds one step the peaks missed — the other leg's weak peak, or a swinging arm
+    /// that dominates the norm once per stride: it is emitted at the interval's midpoint. At or
+    /// above `max_gap_s`: off. Default 0.9 s.
+    pub max_step_interval_s: f64,
 }
 
 impl Default for DetectorParams {
@@ -66,6 +76,7 @@ impl Default for DetectorParams {
             max_min_interval_s: 0.45,
             max_gap_s: 1.5,
             confirm_steps: 4,
+            max_step_interval_s: 0.9,
         }
     }
 }
@@ -94,6 +105,7 @@ impl DetectorParams {
             ("min_interval_s", self.min_interval_s),
             ("interval_fraction", self.interval_fraction),
             ("max_min_interval_s", self.max_min_interval_s),
+            ("max_step_interval_s", self.max_step_interval_s),
         ];
         for (k, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {
@@ -102,6 +114,9 @@ impl DetectorParams {
         }
         if self.min_interval_s >= self.max_gap_s {
             return Err(bad("min_interval_s", "must be below max_gap_s"));
+        }
+        if self.max_step_interval_s <= self.min_interval_s {
+            return Err(bad("max_step_interval_s", "must be above min_interval_s"));
         }
         if !(1..=MAX_CONFIRM_STEPS).contains(&self.confirm_steps) {
             return Err(bad(
@@ -152,10 +167,10 @@ pub struct StepDetector {
     last_peak: Option<f64>,
     confirmed: bool,
     /// Unconfirmed peaks of the current bout.
-    buf: [f64; MAX_CONFIRM_STEPS],
+    buf: [f64; 2 * MAX_CONFIRM_STEPS],
     buf_len: usize,
     /// Steps emitted by the latest `push`.
-    out: [Step; MAX_CONFIRM_STEPS + 1],
+    out: [Step; MAX_STEPS_PER_PUSH],
     out_len: usize,
     /// Time of the last emitted step, for the frequency of the next.
     last_emitted: Option<f64>,
@@ -188,9 +203,9 @@ impl StepDetector {
             period_s: INITIAL_PERIOD_S,
             last_peak: None,
             confirmed: false,
-            buf: [0.0; MAX_CONFIRM_STEPS],
+            buf: [0.0; 2 * MAX_CONFIRM_STEPS],
             buf_len: 0,
-            out: [Step { t_s: 0.0, freq_hz: 0.0 }; MAX_CONFIRM_STEPS + 1],
+            out: [Step { t_s: 0.0, freq_hz: 0.0 }; MAX_STEPS_PER_PUSH],
             out_len: 0,
             last_emitted: None,
             counts: DetectorCounts::default(),
@@ -298,7 +313,8 @@ impl StepDetector {
         p.min_interval_s.max((p.interval_fraction * self.period_s).min(p.max_min_interval_s))
     }
 
-    /// A peak that survived its window: a step candidate.
+    /// A peak that survived its window: a step candidate. An interval over
+    /// `max_step_interval_s` within the bout gets one step at its midpoint first.
     fn commit(&mut self, tp: f64) {
         if let Some(last) = self.last_peak {
             let d = tp - last;
@@ -306,17 +322,25 @@ impl StepDetector {
                 self.confirmed = false;
                 self.buf_len = 0;
                 self.last_emitted = None;
+            } else if d > self.p.max_step_interval_s {
+                self.period_s += PERIOD_GAIN * (0.5 * d - self.period_s);
+                self.candidate(last + 0.5 * d);
             } else {
                 self.period_s += PERIOD_GAIN * (d - self.period_s);
             }
         }
         self.last_peak = Some(tp);
+        self.candidate(tp);
+    }
+
+    /// A step of the bout: emitted when the bout is confirmed, buffered until it is.
+    fn candidate(&mut self, t: f64) {
         if self.confirmed {
-            self.emit(tp, None);
+            self.emit(t, None);
             return;
         }
-        if self.buf_len < MAX_CONFIRM_STEPS {
-            self.buf[self.buf_len] = tp;
+        if self.buf_len < self.buf.len() {
+            self.buf[self.buf_len] = t;
             self.buf_len += 1;
         }
         if self.buf_len >= self.p.confirm_steps {

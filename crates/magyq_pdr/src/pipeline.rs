@@ -37,7 +37,7 @@ pub struct Pdr {
     hist_yaw_cos: Box<[f64]>,
     hist_len: usize,
     hist_head: usize,
-    out: [PdrStep; crate::detector::MAX_CONFIRM_STEPS + 1],
+    out: [PdrStep; crate::detector::MAX_STEPS_PER_PUSH],
     out_len: usize,
     any_attitude: bool,
 }
@@ -67,7 +67,7 @@ impl Pdr {
                 heading_rad: f64::NAN,
                 north_m: f64::NAN,
                 east_m: f64::NAN,
-            }; crate::detector::MAX_CONFIRM_STEPS + 1],
+            }; crate::detector::MAX_STEPS_PER_PUSH],
             out_len: 0,
             any_attitude: false,
         })
@@ -165,8 +165,8 @@ impl Pdr {
 
 fn copy_steps(
     steps: &[crate::Step],
-) -> ([crate::Step; crate::detector::MAX_CONFIRM_STEPS + 1], usize) {
-    let mut buf = [crate::Step { t_s: 0.0, freq_hz: 0.0 }; crate::detector::MAX_CONFIRM_STEPS + 1];
+) -> ([crate::Step; crate::detector::MAX_STEPS_PER_PUSH], usize) {
+    let mut buf = [crate::Step { t_s: 0.0, freq_hz: 0.0 }; crate::detector::MAX_STEPS_PER_PUSH];
     let n = steps.len().min(buf.len());
     buf[..n].copy_from_slice(&steps[..n]);
     (buf, n)

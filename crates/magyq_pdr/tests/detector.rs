@@ -56,13 +56,25 @@ fn a_secondary_toe_off_peak_is_not_a_step() {
 #[test]
 fn a_weak_other_leg_is_still_counted() {
     // A back pocket sees one leg's step weaker than the other's. At 0.8 of the amplitude every
-    // step counts; at 0.5 the weak leg's peak stays under the adaptive threshold (0.75 σ above
-    // the baseline) and only the strides are counted: the detector's documented limit
-    // (docs/pdr.md).
+    // peak counts; at 0.5 the weak leg's peak stays under the adaptive threshold (0.75 σ above
+    // the baseline): the peaks are the strides, and the missed-step rule (an interval over
+    // max_step_interval_s holds one step) restores the other leg.
     let w = Walk { steps: 100, alternate: 0.8, ..Walk::default() };
     assert_eq!(count(&w), 100);
     let w = Walk { steps: 100, alternate: 0.5, ..Walk::default() };
-    assert_eq!(count(&w), 51);
+    assert!((99..=100).contains(&count(&w)), "{}", count(&w));
+    let off = DetectorParams { max_step_interval_s: 1.5, ..DetectorParams::default() };
+    assert_eq!(detect_steps(off, samples(&w)).unwrap().len(), 51, "the peaks alone");
+}
+
+#[test]
+fn a_cadence_below_the_missed_step_rule_is_counted_twice() {
+    // The rule's documented limit (docs/pdr.md): a walk slower than 1 / max_step_interval_s
+    // (1.1 steps/s) gets a step inside every interval.
+    let w = Walk { steps: 60, freq_hz: (1.0, 1.0), ..Walk::default() };
+    assert!(count(&w) >= 115, "{}", count(&w));
+    let off = DetectorParams { max_step_interval_s: 1.5, ..DetectorParams::default() };
+    assert_eq!(detect_steps(off, samples(&w)).unwrap().len(), 60);
 }
 
 #[test]
