@@ -18,6 +18,7 @@
 pub mod bag;
 pub mod broad;
 pub mod calibration;
+pub mod columns;
 pub mod csv_map;
 pub mod error;
 pub mod estimate_csv;
@@ -44,6 +45,7 @@ pub mod units;
 pub use bag::BagReader;
 pub use broad::BroadReader;
 pub use calibration::{Calibrated, Calibration};
+pub use columns::{read_columns, read_columns_if_present};
 pub use csv_map::{ColumnRef, CsvMapping, MappedCsvReader};
 pub use error::IoError;
 pub use estimate_csv::{EstimateCsvHeader, EstimateCsvWriter, EstimateTable, read_estimate_csv};
@@ -52,7 +54,7 @@ pub use input_spec::{InputSpec, McapCrc, StampSource, SyncPolicy, Topics};
 #[cfg(feature = "mcap")]
 pub use mcap_in::McapReader;
 #[cfg(feature = "mcap")]
-pub use mcap_out::{EstimateMcapWriter, McapOutputHeader, SimMcapWriter};
+pub use mcap_out::{EstimateMcapWriter, McapOutputHeader, SimMcapWriter, TrackMcapWriter};
 pub use output::{EstimateSink, OutputFormat, OutputHeader, create_output};
 pub use record::{Record, Truth};
 pub use score_mask::ScoreMask;

@@ -12,6 +12,7 @@ mod error;
 pub mod length;
 pub mod oxford;
 mod pipeline;
+pub mod reference;
 pub mod track;
 
 pub use config::{HeadingSpec, PdrConfig, TrackSpec};
@@ -19,4 +20,5 @@ pub use detector::{DetectorCounts, DetectorParams, Step, StepDetector, detect_st
 pub use error::PdrError;
 pub use length::{Calibration, CalibrationWalk, FreeParams, Known, StepLengthParams, calibrate};
 pub use pipeline::{Pdr, PdrStep};
+pub use reference::{ReferenceStepParams, ReferenceSteps, reference_steps};
 pub use track::{Misalignment, Track};

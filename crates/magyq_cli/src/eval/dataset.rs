@@ -19,6 +19,9 @@ pub enum Dataset {
     /// Oxford step counter (Salvi et al. 2018): detected vs ground-truth steps per walk
     /// (`magyq_pdr`; `--configs` takes one PDR config).
     Oxford,
+    /// tyrex as a PDR benchmark: per trial and carrying mode, detected steps vs the steps
+    /// visible in the Qualisys positions, and the track error (`--configs` takes one PDR config).
+    TyrexPdr,
 }
 
 impl Dataset {
@@ -28,6 +31,7 @@ impl Dataset {
             Dataset::Broad => "BROAD",
             Dataset::Tyrex => "tyrex smartphones",
             Dataset::Oxford => "Oxford step counter",
+            Dataset::TyrexPdr => "tyrex smartphones (PDR)",
         }
     }
 
@@ -35,14 +39,14 @@ impl Dataset {
     pub(crate) fn metric(self) -> Metric {
         match self {
             Dataset::Broad | Dataset::Oxford => Metric::Broad,
-            Dataset::Tyrex => Metric::Tyrex,
+            Dataset::Tyrex | Dataset::TyrexPdr => Metric::Tyrex,
         }
     }
 
     fn data_folder(self) -> &'static str {
         match self {
             Dataset::Broad => "csv",
-            Dataset::Tyrex => "merged_100hz",
+            Dataset::Tyrex | Dataset::TyrexPdr => "merged_100hz",
             Dataset::Oxford => "validation",
         }
     }
@@ -64,7 +68,7 @@ fn eval_err(e: magyq_eval::EvalError) -> CliError {
 
 /// The folder with the recordings: `<path>/csv` (BROAD) or `<path>/merged_100hz` (tyrex)
 /// when it exists, else `<path>` itself.
-fn recordings_folder(path: &Path, dataset: Dataset) -> PathBuf {
+pub(crate) fn recordings_folder(path: &Path, dataset: Dataset) -> PathBuf {
     let sub = path.join(dataset.data_folder());
     if sub.is_dir() { sub } else { path.to_path_buf() }
 }
@@ -121,9 +125,10 @@ pub(crate) fn prepare(args: &EvalArgs) -> Result<Prepared, CliError> {
                 }
                 tyrex_groups(&trials, &names)
             }
-            Dataset::Oxford => {
+            Dataset::Oxford | Dataset::TyrexPdr => {
                 return Err(CliError::config(anyhow::anyhow!(
-                    "the Oxford step counter has no attitude reference: it is scored by its own step-count report"
+                    "{} is scored by its own step and track report, not an attitude metric",
+                    args.dataset.title()
                 )));
             }
         }

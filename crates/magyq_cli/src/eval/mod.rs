@@ -70,13 +70,18 @@ pub struct EvalArgs {
 }
 
 pub(crate) fn run(args: &EvalArgs) -> Result<(), CliError> {
-    if args.dataset == Dataset::Oxford {
+    if matches!(args.dataset, Dataset::Oxford | Dataset::TyrexPdr) {
         if args.search.is_some() || args.cv.is_some() || !args.reference_dir.is_empty() {
             return Err(CliError::config(anyhow::anyhow!(
-                "--dataset oxford: --search, --cv and --reference-dir are for attitude datasets (the step-count report has its own leave-one-user-out columns)"
+                "--dataset {}: --search, --cv and --reference-dir are for attitude datasets (the step-count report has its own held-out columns)",
+                if args.dataset == Dataset::Oxford { "oxford" } else { "tyrex-pdr" }
             )));
         }
-        return crate::pdr::oxford_eval::run(args);
+        return if args.dataset == Dataset::Oxford {
+            crate::pdr::oxford_eval::run(args)
+        } else {
+            crate::pdr::tyrex_eval::run(args)
+        };
     }
     if let Some(spec) = &args.search {
         return crate::tune::run_from_eval(args, spec);

@@ -70,6 +70,7 @@ fn eval_args(dataset: Dataset, path: &Path, trials: &[String]) -> Result<EvalArg
         Dataset::Broad => "broad",
         Dataset::Tyrex => "tyrex",
         Dataset::Oxford => "oxford",
+        Dataset::TyrexPdr => "tyrex-pdr",
     };
     let mut args: Vec<OsString> =
         vec!["eval".into(), "--dataset".into(), name.into(), "--path".into(), path.into()];
@@ -84,6 +85,7 @@ fn dataset_name(d: Dataset) -> &'static str {
         Dataset::Broad => "broad",
         Dataset::Tyrex => "tyrex",
         Dataset::Oxford => "oxford",
+        Dataset::TyrexPdr => "tyrex-pdr",
     }
 }
 
@@ -111,9 +113,11 @@ fn datasets(args: &TuneArgs, spec: &SearchSpec) -> Result<Vec<(Dataset, PathBuf)
             "no dataset: give --dataset broad --path DIR (or a path in the spec's [datasets.*])"
         )));
     }
-    if out.iter().any(|(d, _)| *d == Dataset::Oxford) {
+    if let Some((d, _)) = out.iter().find(|(d, _)| matches!(d, Dataset::Oxford | Dataset::TyrexPdr))
+    {
         return Err(CliError::config(anyhow::anyhow!(
-            "--dataset oxford has no attitude reference to tune against: use broad or tyrex"
+            "--dataset {} is a step-count report with no attitude metric to tune against: use broad or tyrex",
+            dataset_name(*d)
         )));
     }
     for (i, (d, _)) in out.iter().enumerate() {
