@@ -74,6 +74,20 @@ fn demo_runs_the_shipped_configs_and_writes_table_plots_and_estimates() {
     ] {
         assert!(dir.join(f).is_file(), "{f} missing");
     }
+    // the PDR part (Figs 11–13): the heading configs of the run (here only GyInt) on the same
+    // steps of the simulated walk, beside the truth
+    let md = std::fs::read_to_string(dir.join("comparison.md")).expect("comparison.md");
+    assert!(md.contains("## PDR on the simulated walk"), "{md}");
+    let pdr_row = md.lines().find(|l| l.starts_with("| gyint | ")).expect("PDR row");
+    let cells: Vec<&str> = pdr_row.split('|').map(str::trim).collect();
+    let steps: Vec<f64> =
+        cells[2].replace(['(', ')'], "").split(' ').map(|v| v.parse().expect("steps")).collect();
+    assert!((steps[0] - steps[1]).abs() <= 0.01 * steps[1], "{pdr_row}");
+    let final_m: f64 = cells[5].parse().expect("final error");
+    assert!(final_m.is_finite() && final_m < 20.0, "{pdr_row}");
+    let pdr_svg = std::fs::read_to_string(dir.join("pdr_sim_walk.svg")).expect("PDR plot");
+    assert!(pdr_svg.contains(">truth<") && pdr_svg.contains(">gyint<"), "legend");
+    assert!(!pdr_svg.contains(">magyq<"), "MAGYQ was not in --only");
     let svg =
         std::fs::read_to_string(dir.join("heading_error_15_undisturbed_fast_translation_A.svg"))
             .expect("plot written");

@@ -46,7 +46,9 @@ fn eval_oxford_on_the_fixture_walks() {
     let traces = j["traces"].as_array().unwrap();
     assert_eq!(traces.len(), 2);
     for t in traces {
-        assert!(t["error_pct"].as_f64().unwrap().abs() <= 4.0, "{t}");
+        // 30 s excerpts: the pocket one starts with two long intervals that the missed-step rule
+        // fills (+3 of 51; the whole walk is +1 of 337)
+        assert!(t["error_pct"].as_f64().unwrap().abs() <= 6.0, "{t}");
         // two users: each one's walk is also counted with parameters chosen on the other
         assert!(t["held_out_detected"].as_u64().is_some(), "{t}");
     }

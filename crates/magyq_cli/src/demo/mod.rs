@@ -5,6 +5,7 @@
 
 mod data;
 mod extra;
+mod pdr;
 mod plots;
 mod sinks;
 
@@ -114,6 +115,10 @@ pub fn run_with(args: &DemoArgs, extra: Vec<Recording>) -> Result<(), CliError> 
         f.declare(&mut outputs, &recordings, &configs)?;
     }
     json_out::declare(&mut outputs, args.json.as_deref())?;
+    let pdr_svg = out.join("pdr_sim_walk.svg");
+    if !args.no_sim {
+        outputs.declare(None, &pdr_svg)?;
+    }
     outputs.prepare(recording_files(&recordings))?;
 
     let bar = RunBar::new((configs.len() * recordings.len()) as u64, args.quiet);
@@ -132,10 +137,20 @@ pub fn run_with(args: &DemoArgs, extra: Vec<Recording>) -> Result<(), CliError> 
         }
     }
     let table = compare_markdown(&report);
+    let pdr = if args.no_sim { None } else { pdr::pdr_demo(&configs)? };
+    let pdr_text = pdr.as_ref().map_or(String::new(), |p| {
+        format!(
+            "\n## PDR on the simulated walk (paper §8.3, Figs 11–13)\n\nThe same detected steps and Eq 47 lengths ({{a, b}} fitted to the walk's known speed), heading from GyInt and from MAGYQ; track in `pdr_sim_walk.svg`.\n\n{}",
+            p.table
+        )
+    });
     let text = format!(
-        "# magyq demo\n\nEvery shipped config on {}.\n\n{table}\n{REFERENCE_CODE_NOTE}\n",
+        "# magyq demo\n\nEvery shipped config on {}.\n\n{table}\n{REFERENCE_CODE_NOTE}\n{pdr_text}",
         what_ran(&recordings, &folder)
     );
+    if let Some(p) = &pdr {
+        outputs.add_bytes(&pdr_svg, p.svg.as_bytes())?;
+    }
     outputs.add_bytes(&md, text.as_bytes())?;
     #[derive(serde::Serialize)]
     struct Json<'a> {
@@ -166,6 +181,12 @@ pub fn run_with(args: &DemoArgs, extra: Vec<Recording>) -> Result<(), CliError> 
         }
         if let Some(e) = &estimates {
             println!("  {e}");
+        }
+        if let Some(p) = &pdr {
+            println!(
+                "  pdr_sim_walk.svg   PDR track, same steps, GyInt vs MAGYQ heading (Figs 11–13)"
+            );
+            print!("\nPDR on the simulated walk:\n{}", p.table);
         }
     }
     fail_on_errors(&report)

@@ -8,7 +8,7 @@ use anyhow::anyhow;
 use magyq_eval::FilterConfig;
 use magyq_filters::Filter;
 use magyq_geometry::{Frame, convert_q_nav_from_body};
-use magyq_io::{InputSpec, RecordSource, open_input_with};
+use magyq_io::{InputSpec, IoError, Record, RecordSource, TrackMcapWriter, open_input_with};
 use magyq_pdr::{Pdr, PdrConfig, PdrStep};
 use magyq_sensors::Sensor;
 
@@ -24,13 +24,15 @@ pub struct PdrRunArgs {
     /// Input recording (any layout `magyq run` reads); it must have an accelerometer.
     #[arg(long)]
     pub input: Option<PathBuf>,
-    /// Track CSV: `t_s,north_m,east_m,distance_m,heading_rad`, the start and one row per step.
+    /// Track: `.csv` (`t_s,north_m,east_m,distance_m,heading_rad`, the start and one row per
+    /// step) or `.mcap` (Foxglove: positions, attitude along the track and the whole track).
     #[arg(long)]
     pub output: Option<PathBuf>,
     /// Steps CSV: `t_s,freq_hz,length_m,heading_rad,north_m,east_m`, one row per step.
     #[arg(long)]
     pub steps_output: Option<PathBuf>,
-    /// The track as SVG (north/east metres).
+    /// The track as SVG (north/east metres), with the reference track where the input has one
+    /// (tyrex `ref_px, ref_py`; magyq-sim `pos_n_m, pos_e_m`).
     #[arg(long)]
     pub plot: Option<PathBuf>,
     /// `--input-map`, `--topics`: the recording's mapping over the heading filter's `[input]`
@@ -45,7 +47,8 @@ pub struct PdrRunArgs {
 /// A PDR config with its heading filter built (if it names one) and the input mapping to use.
 pub(crate) struct Loaded {
     pub cfg: PdrConfig,
-    pub filter: Option<(FilterConfig, Box<dyn Filter>)>,
+    /// The heading filter's name and the running filter.
+    pub filter: Option<(String, Box<dyn Filter>)>,
     pub spec: InputSpec,
 }
 
@@ -59,7 +62,8 @@ pub(crate) fn load(path: &Path, map: &crate::InputMapArgs) -> Result<Loaded, Cli
             None => None,
         };
     let mapping = map.load()?;
-    let own = filter.as_ref().and_then(|(c, _)| c.input.clone());
+    let own = filter.as_ref().and_then(|(c, _): &(FilterConfig, _)| c.input.clone());
+    let filter = filter.map(|(c, f)| (c.name, f));
     let spec = mapping.apply(own).unwrap_or_default();
     spec.validate().map_err(|e| CliError::config(anyhow!("{}: {e}", path.display())))?;
     Ok(Loaded { cfg, filter, spec })
@@ -84,6 +88,8 @@ pub(crate) fn open(input: &Path, spec: &InputSpec) -> Result<Box<dyn RecordSourc
 /// What a PDR run produced.
 pub(crate) struct Run {
     pub steps: Vec<PdrStep>,
+    /// `(t_s, q_nav_from_body NED)` of the heading filter at 10 Hz (for the MCAP output).
+    pub poses: Vec<(f64, [f64; 4])>,
     pub start: (f64, f64, f64),
     pub samples: u64,
     pub acc_samples: u64,
@@ -93,11 +99,23 @@ pub(crate) struct Run {
 /// Runs detector + filter over the input.
 pub(crate) fn run_pdr(loaded: &mut Loaded, input: &Path) -> Result<Run, CliError> {
     let mut source = open(input, &loaded.spec)?;
+    let describe = source.describe();
+    run_records(loaded, input, source.by_ref(), &describe)
+}
+
+/// Runs detector + filter over records already opened (`input` and `describe` name them).
+pub(crate) fn run_records(
+    loaded: &mut Loaded,
+    input: &Path,
+    records: impl Iterator<Item = Result<Record, IoError>>,
+    describe: &str,
+) -> Result<Run, CliError> {
     let mut pdr = Pdr::new(&loaded.cfg).map_err(CliError::config)?;
     let mut steps = Vec::new();
+    let mut poses = Vec::new();
     let (mut samples, mut acc_samples, mut attitude_samples) = (0u64, 0u64, 0u64);
     let mut t0 = None;
-    for record in source.by_ref() {
+    for record in records {
         let record = record.map_err(CliError::run)?;
         samples += 1;
         let q = match loaded.filter.as_mut() {
@@ -126,24 +144,56 @@ pub(crate) fn run_pdr(loaded: &mut Loaded, input: &Path) -> Result<Run, CliError
         attitude_samples += u64::from(q.is_some());
         let t = record.sample.t_s();
         t0.get_or_insert(t);
+        if let Some(q) = q
+            && poses.last().is_none_or(|&(tl, _): &(f64, [f64; 4])| t - tl >= POSE_INTERVAL_S)
+        {
+            poses.push((t, q));
+        }
         steps.extend_from_slice(pdr.push(t, [acc[0], acc[1], acc[2]], q));
     }
     steps.extend_from_slice(pdr.finish());
     if acc_samples == 0 {
         return Err(CliError::run(anyhow!(
-            "{}: no accelerometer sample in {samples} records ({})",
-            input.display(),
-            source.describe()
+            "{}: no accelerometer sample in {samples} records ({describe})",
+            input.display()
         )));
     }
     let tr = &loaded.cfg.track;
     Ok(Run {
         steps,
+        poses,
         start: (t0.unwrap_or(0.0), tr.north_m, tr.east_m),
         samples,
         acc_samples,
         attitude_samples,
     })
+}
+
+/// Attitudes kept for the MCAP output, one per this interval, s (10 Hz).
+const POSE_INTERVAL_S: f64 = 0.1;
+
+/// The track as Foxglove messages, merged in time: positions per step, the attitude at 10 Hz
+/// drawn at the track position of its time, the whole track at the end.
+fn track_mcap(path: &Path, name: &str, run: &Run) -> Result<magyq_io::publish::Staged, CliError> {
+    let e = CliError::run;
+    let mut w = TrackMcapWriter::create(path, env!("CARGO_PKG_VERSION"), name).map_err(e)?;
+    let (mut n, mut ea) = (run.start.1, run.start.2);
+    let mut k = 0;
+    for &(t, q) in &run.poses {
+        while k < run.steps.len() && run.steps[k].t_s <= t {
+            let s = &run.steps[k];
+            w.step(s.t_s, s.north_m, s.east_m, s.heading_rad).map_err(e)?;
+            if s.north_m.is_finite() {
+                (n, ea) = (s.north_m, s.east_m);
+            }
+            k += 1;
+        }
+        w.attitude(t, n, ea, &magyq_geometry::Quat::new(q[0], q[1], q[2], q[3])).map_err(e)?;
+    }
+    for s in &run.steps[k..] {
+        w.step(s.t_s, s.north_m, s.east_m, s.heading_rad).map_err(e)?;
+    }
+    w.finish_staged().map_err(e)
 }
 
 fn num(v: f64) -> String {
@@ -300,9 +350,10 @@ pub(crate) fn run(args: &PdrRunArgs) -> Result<(), CliError> {
     let config = need(&args.config, "--config")?;
     let input = need(&args.input, "--input")?;
     let output = need(&args.output, "--output")?;
-    if !crate::outputs::has_extension(&output, &["csv"]) {
+    let mcap = crate::outputs::has_extension(&output, &["mcap"]);
+    if !mcap && !crate::outputs::has_extension(&output, &["csv"]) {
         return Err(CliError::config(anyhow!(
-            "--output {}: give a .csv track file",
+            "--output {}: give a .csv or .mcap track file",
             output.display()
         )));
     }
@@ -322,7 +373,11 @@ pub(crate) fn run(args: &PdrRunArgs) -> Result<(), CliError> {
     )?;
     let run = run_pdr(&mut loaded, &input)?;
     let name = loaded.cfg.name.clone();
-    outputs.add_bytes(&output, track_csv(&name, &run).as_bytes())?;
+    if mcap {
+        outputs.add(track_mcap(&output, &name, &run)?)?;
+    } else {
+        outputs.add_bytes(&output, track_csv(&name, &run).as_bytes())?;
+    }
     if let Some(p) = &args.steps_output {
         outputs.add_bytes(p, steps_csv(&name, &run.steps).as_bytes())?;
     }
@@ -333,14 +388,18 @@ pub(crate) fn run(args: &PdrRunArgs) -> Result<(), CliError> {
             .file_name()
             .map_or_else(|| input.display().to_string(), |f| f.to_string_lossy().into_owned());
         let title = format!("PDR {name} on {file}");
-        outputs.add_bytes(p, track_svg(&title, &[(&name, "#d62728", pts)]).as_bytes())?;
+        let mut tracks = vec![(name.as_str(), "#d62728", pts)];
+        if let Some(r) = super::reference_track::read(&input, run.start)? {
+            tracks.insert(0, ("reference", "#555555", r));
+        }
+        outputs.add_bytes(p, track_svg(&title, &tracks).as_bytes())?;
     }
     outputs.commit()?;
     if !args.quiet {
         let d: f64 = run.steps.iter().map(|s| s.length_m).sum();
         let heading = match &loaded.filter {
-            Some((c, _)) if run.attitude_samples > 0 => format!("heading from {}", c.name),
-            Some((c, _)) => format!("filter {} never initialised: no heading", c.name),
+            Some((c, _)) if run.attitude_samples > 0 => format!("heading from {c}"),
+            Some((c, _)) => format!("filter {c} never initialised: no heading"),
             None => "no heading filter".into(),
         };
         println!(

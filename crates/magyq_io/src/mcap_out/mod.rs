@@ -2,12 +2,14 @@
 //! (JSON, jsonschema schemas with the field layout of Foxglove's published schemas), a
 //! diagnostics channel, truth, and the run's config and versions as metadata. One filter per
 //! file ([`EstimateMcapWriter`]) or several on one recording ([`RecordingMcapWriter`]); a
-//! simulated recording as a ROS 2 bag the MCAP reader reads back ([`SimMcapWriter`]).
+//! simulated recording as a ROS 2 bag the MCAP reader reads back ([`SimMcapWriter`]); a PDR
+//! track ([`TrackMcapWriter`]).
 
 mod file;
 mod json;
 mod recording;
 mod sim;
+mod track;
 mod writer;
 
 pub use file::{
@@ -16,4 +18,5 @@ pub use file::{
 };
 pub use recording::{FilterId, McapFilterHeader, McapRecordingHeader, RecordingMcapWriter};
 pub use sim::{SIM_IMU_TOPIC, SIM_MAG_TOPIC, SIM_TIME_OFFSET_NS, SimMcapWriter};
+pub use track::{TRACK_ATTITUDE_TOPIC, TRACK_POSITION_TOPIC, TRACK_TOPIC, TrackMcapWriter};
 pub use writer::{EstimateMcapWriter, McapOutputHeader};
