@@ -3,8 +3,8 @@
 //! (`magyq_pdr::reference`), and the PDR track against the Qualisys track.
 //!
 //! Step lengths: Eq 47 with `a` (and `b`) fitted by least squares on the same user's *other*
-//! trials (leave one trial out; each trial's known length = its smoothed reference path while
-//! walking), so no trial's own length enters its track. The track starts at the reference
+//! trials of the same gait (walking or running; leave one trial out; each trial's known length =
+//! its smoothed reference path while walking), so no trial's own length enters its track. The track starts at the reference
 //! position of its first step; its heading is the filter's (magnetic north) plus the room's
 //! declination (+1.47°, dataset README).
 
@@ -249,13 +249,19 @@ pub(crate) fn run(args: &EvalArgs) -> Result<(), CliError> {
             fit: String::new(),
         });
     }
-    // leave one trial out within each user: fit a and b (c fixed) on the user's other trials,
-    // a alone when there is only one
+    // leave one trial out within each user and gait: fit a and b (c fixed) on the user's other
+    // walking (running) trials with steps, a alone when there is only one
     for i in 0..trials.len() {
         let walks: Vec<CalibrationWalk> = trials
             .iter()
             .enumerate()
-            .filter(|(j, o)| *j != i && o.user == trials[i].user && o.ref_path_m > 5.0)
+            .filter(|(j, o)| {
+                *j != i
+                    && o.user == trials[i].user
+                    && running(&o.motion) == running(&trials[i].motion)
+                    && o.ref_path_m > 5.0
+                    && !o.steps.is_empty()
+            })
             .map(|(_, o)| CalibrationWalk {
                 height_m: base_length.height_m,
                 freqs_hz: o.steps.iter().map(|s| s.freq_hz).collect(),
@@ -296,6 +302,11 @@ pub(crate) fn run(args: &EvalArgs) -> Result<(), CliError> {
     Ok(())
 }
 
+/// tyrex's running motions (`runningpocket`, `runninghand`): their own gait for Eq 47.
+fn running(motion: &str) -> bool {
+    motion.starts_with("running")
+}
+
 fn err_pct(detected: usize, reference: f64) -> f64 {
     if reference > 0.0 { (detected as f64 - reference) / reference * 100.0 } else { f64::NAN }
 }
@@ -305,7 +316,7 @@ fn markdown(name: &str, trials: &[Trial]) -> String {
     let _ = writeln!(s, "# tyrex PDR: steps and track per carrying mode\n");
     let _ = writeln!(
         s,
-        "PDR config `{name}`. Reference steps: counted from the Qualisys positions (stride periodicity of the device's vertical and horizontal-speed oscillation, docs/pdr.md). Step lengths: Eq 47 with a, b fitted on the same user's other trials (leave one trial out, known length = smoothed reference path). Track error: horizontal distance to the reference at each step (track started at the reference), mean over the steps and at the last one.\n"
+        "PDR config `{name}`. Reference steps: counted from the Qualisys positions (stride periodicity of the device's vertical and horizontal-speed oscillation, docs/pdr.md). Step lengths: Eq 47 with a, b fitted on the same user's other trials of the same gait, walking or running (leave one trial out, known length = smoothed reference path). Track error: horizontal distance to the reference at each step (track started at the reference), mean over the steps and at the last one.\n"
     );
     let _ = writeln!(
         s,
