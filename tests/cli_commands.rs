@@ -77,8 +77,8 @@ fn demo_runs_the_shipped_configs_and_writes_table_plots_and_estimates() {
     // the PDR part (Figs 11–13): the heading configs of the run (here only GyInt) on the same
     // steps of the simulated walk, beside the truth
     let md = std::fs::read_to_string(dir.join("comparison.md")).expect("comparison.md");
-    assert!(md.contains("## PDR on the simulated walk"), "{md}");
-    let pdr_row = md.lines().find(|l| l.starts_with("| gyint | ")).expect("PDR row");
+    let pdr_part = &md[md.find("## PDR on the simulated walk").expect("PDR part")..];
+    let pdr_row = pdr_part.lines().find(|l| l.starts_with("| gyint | ")).expect("PDR row");
     let cells: Vec<&str> = pdr_row.split('|').map(str::trim).collect();
     let steps: Vec<f64> =
         cells[2].replace(['(', ')'], "").split(' ').map(|v| v.parse().expect("steps")).collect();
