@@ -33,22 +33,25 @@ fn bench(c: &mut Criterion) {
             black_box(n)
         })
     });
-    let cfg = PdrConfig::from_toml(
-        "name = \"bench\"\n[heading]\nmisalignment = true\n",
-        Path::new("bench.toml"),
-    )
-    .unwrap();
     let q = [0.92388, 0.0, 0.0, 0.38268];
-    g.bench_function("detect_length_heading_track_per_sample", |b| {
-        b.iter(|| {
-            let mut p = Pdr::new(&cfg).unwrap();
-            let mut n = 0;
-            for (t, a) in &s {
-                n += p.push(*t, *a, Some(q)).len();
-            }
-            black_box((n, p.track().north_m))
-        })
-    });
+    // the shipped configs (misalignment off) and with the misalignment estimate on
+    for (name, misalignment) in [
+        ("detect_length_heading_track_per_sample", false),
+        ("detect_length_heading_misalignment_track_per_sample", true),
+    ] {
+        let text = format!("name = \"bench\"\n[heading]\nmisalignment = {misalignment}\n");
+        let cfg = PdrConfig::from_toml(&text, Path::new("bench.toml")).unwrap();
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let mut p = Pdr::new(&cfg).unwrap();
+                let mut n = 0;
+                for (t, a) in &s {
+                    n += p.push(*t, *a, Some(q)).len();
+                }
+                black_box((n, p.track().north_m))
+            })
+        });
+    }
     g.finish();
 }
 

@@ -155,6 +155,10 @@ pub struct StepDetector {
     p: DetectorParams,
     started: bool,
     t_prev: f64,
+    /// Δt of the cached one-pole coefficients (recomputed only when Δt changes).
+    coef_dt: f64,
+    /// Coefficients of the low-pass, baseline and spread sections at `coef_dt`.
+    coef: [f64; 3],
     lp1: f64,
     lp2: f64,
     baseline: f64,
@@ -179,6 +183,9 @@ pub struct StepDetector {
 
 /// Largest Δt a filter section integrates at once, s (a gap does not blow up the filter).
 const MAX_DT_S: f64 = 0.1;
+/// Relative change of Δt below which the cached one-pole coefficients are kept (their own
+/// change is of the same relative order: far below the filters' meaning).
+pub(crate) const COEF_RTOL: f64 = 1e-6;
 /// Initial running step period, s.
 const INITIAL_PERIOD_S: f64 = 0.55;
 /// EMA weight of a new interval in the running step period.
@@ -192,6 +199,8 @@ impl StepDetector {
             p,
             started: false,
             t_prev: 0.0,
+            coef_dt: f64::NAN,
+            coef: [0.0; 3],
             lp1: 0.0,
             lp2: 0.0,
             baseline: 0.0,
@@ -259,21 +268,25 @@ impl StepDetector {
         let dt = (t_s - self.t_prev).min(MAX_DT_S);
         self.t_prev = t_s;
         let p = self.p;
-        let a_lp = one_minus_exp_neg(2.0 * std::f64::consts::PI * p.lowpass_hz * dt);
+        if (dt - self.coef_dt).abs() > COEF_RTOL * dt || self.coef_dt.is_nan() {
+            // a constant rate (to float rounding of the time stamps) computes them once
+            self.coef_dt = dt;
+            self.coef = [
+                one_minus_exp_neg(2.0 * std::f64::consts::PI * p.lowpass_hz * dt),
+                one_minus_exp_neg(dt / p.baseline_tau_s),
+                one_minus_exp_neg(dt / p.spread_tau_s),
+            ];
+        }
+        let [a_lp, a_b, a_v] = self.coef;
         self.lp1 += a_lp * (n - self.lp1);
         self.lp2 += a_lp * (self.lp1 - self.lp2);
-        let a_b = one_minus_exp_neg(dt / p.baseline_tau_s);
         self.baseline += a_b * (self.lp2 - self.baseline);
         let x = self.lp2 - self.baseline;
-        let a_v = one_minus_exp_neg(dt / p.spread_tau_s);
         self.var += a_v * (x * x - self.var);
-        let sd = self.var.sqrt();
-        let min_interval = self.min_interval();
-        if self.x_m1 > self.x_m2
-            && self.x_m1 >= x
-            && self.x_m1 > p.threshold_sd * sd
-            && sd > p.min_spread_m_s2
-        {
+        // the threshold and the walk gate only at a local maximum (a few per second): no
+        // square root per sample
+        if self.x_m1 > self.x_m2 && self.x_m1 >= x && self.above_threshold(self.x_m1) {
+            let min_interval = self.min_interval();
             match self.pending {
                 Some((tp, xp)) if self.t_m1 - tp < min_interval => {
                     if self.x_m1 > xp {
@@ -306,6 +319,12 @@ impl StepDetector {
             self.commit(tp);
         }
         &self.out[..self.out_len]
+    }
+
+    /// `x > threshold_sd · σ` while walking (`σ > min_spread_m_s2`), σ = sqrt(EMA(x²)).
+    fn above_threshold(&self, x: f64) -> bool {
+        let sd = self.var.sqrt();
+        x > self.p.threshold_sd * sd && sd > self.p.min_spread_m_s2
     }
 
     fn min_interval(&self) -> f64 {
@@ -373,7 +392,9 @@ impl StepDetector {
 /// three `exp` calls per sample.
 pub(crate) fn one_minus_exp_neg(x: f64) -> f64 {
     if x < 0.3 {
-        x * (1.0 - x / 2.0 * (1.0 - x / 3.0 * (1.0 - x / 4.0 * (1.0 - x / 5.0))))
+        const R3: f64 = 1.0 / 3.0;
+        const R5: f64 = 1.0 / 5.0;
+        x * (1.0 - x * 0.5 * (1.0 - x * R3 * (1.0 - x * 0.25 * (1.0 - x * R5))))
     } else {
         1.0 - (-x).exp()
     }

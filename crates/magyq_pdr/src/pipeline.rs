@@ -92,15 +92,22 @@ impl Pdr {
             let [w, x, y, z] = q;
             let (num, den) = (2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
             if let Some(m) = &mut self.misalignment {
-                let r = num.hypot(den);
-                if r > 0.0 {
+                // |num|, |den| ≤ 2 for a unit quaternion: no overflow guard (hypot) needed
+                let r2 = num * num + den * den;
+                if r2 > 0.0 {
+                    let k = 1.0 / r2.sqrt();
                     let a = rotate(q, acc_body);
-                    m.push_sin_cos(t_s, [a[0], a[1]], num / r, den / r);
+                    m.push_sin_cos(t_s, [a[0], a[1]], num * k, den * k);
                 }
             }
             self.remember(t_s, num, den);
         }
         let steps = self.detector.push(t_s, acc_body);
+        if steps.is_empty() {
+            // the usual sample: nothing to copy
+            self.out_len = 0;
+            return &self.out[..0];
+        }
         let (buf, n) = copy_steps(steps);
         self.take_steps(&buf[..n])
     }

@@ -79,6 +79,8 @@ pub struct Misalignment {
     tau_s: f64,
     started: bool,
     t_prev: f64,
+    /// Δt and averaging coefficient last used (recomputed only when Δt changes).
+    coef: (f64, f64),
     mean: [f64; 2],
     s_nn: f64,
     s_ee: f64,
@@ -88,7 +90,16 @@ pub struct Misalignment {
 impl Misalignment {
     /// An estimator averaging over `tau_s` seconds.
     pub fn new(tau_s: f64) -> Self {
-        Self { tau_s, started: false, t_prev: 0.0, mean: [0.0; 2], s_nn: 0.0, s_ee: 0.0, s_ne: 0.0 }
+        Self {
+            tau_s,
+            started: false,
+            t_prev: 0.0,
+            coef: (f64::NAN, 0.0),
+            mean: [0.0; 2],
+            s_nn: 0.0,
+            s_ee: 0.0,
+            s_ne: 0.0,
+        }
     }
 
     /// One horizontal acceleration sample (north, east; m/s²) with the device yaw ψ (rad).
@@ -112,7 +123,10 @@ impl Misalignment {
         }
         let dt = (t_s - self.t_prev).clamp(0.0, 0.1);
         self.t_prev = t_s;
-        let g = crate::detector::one_minus_exp_neg(dt / self.tau_s);
+        if (dt - self.coef.0).abs() > crate::detector::COEF_RTOL * dt || self.coef.0.is_nan() {
+            self.coef = (dt, crate::detector::one_minus_exp_neg(dt / self.tau_s));
+        }
+        let g = self.coef.1;
         self.mean[0] += g * (acc_ne[0] - self.mean[0]);
         self.mean[1] += g * (acc_ne[1] - self.mean[1]);
         let dn = acc_ne[0] - self.mean[0];
