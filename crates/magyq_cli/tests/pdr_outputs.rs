@@ -176,7 +176,7 @@ fn sim_eval_scores_every_heading_config_against_the_truth() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     let sc = |n: &str| root().join("configs/scenarios").join(n);
-    let configs = [root().join("configs/magyq.toml"), root().join("configs/gyint.toml")];
+    // no --configs: every shipped attitude config
     let code = magyq(&[
         "pdr",
         "sim-eval",
@@ -184,9 +184,6 @@ fn sim_eval_scores_every_heading_config_against_the_truth() {
         s(&sc("walk_texting.toml")),
         "--calibration",
         s(&sc("walk_pdr_calibration.toml")),
-        "--configs",
-        s(&configs[0]),
-        s(&configs[1]),
         "--out",
         s(&out),
         "--quiet",
@@ -196,16 +193,23 @@ fn sim_eval_scores_every_heading_config_against_the_truth() {
         serde_json::from_str(&std::fs::read_to_string(out.join("sim_pdr.json")).unwrap()).unwrap();
     let (n, walked) = (j["true_steps"].as_f64().unwrap(), j["walked_m"].as_f64().unwrap());
     let rows = j["rows"].as_array().unwrap();
-    assert_eq!(
-        rows.iter().map(|r| r["config"].as_str().unwrap()).collect::<Vec<_>>(),
-        ["magyq", "gyint"]
-    );
+    let mut names: Vec<&str> = rows.iter().map(|r| r["config"].as_str().unwrap()).collect();
+    names.sort_unstable();
+    let mut shipped: Vec<String> = std::fs::read_dir(root().join("configs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .map(|p| p.file_stem().unwrap().to_str().unwrap().to_owned())
+        .collect();
+    shipped.sort_unstable();
+    assert_eq!(names, shipped, "a row for every shipped attitude config");
     for r in rows {
         let sc = &r["score"];
         assert!((sc["steps"].as_f64().unwrap() - n).abs() <= 0.01 * n, "{r}");
         assert!((sc["distance_m"].as_f64().unwrap() - walked).abs() <= 0.01 * walked, "{r}");
     }
-    let magyq_final = rows[0]["score"]["final_error_m"].as_f64().unwrap();
+    let row = |name: &str| rows.iter().find(|r| r["config"] == name).unwrap();
+    let magyq_final = row("magyq")["score"]["final_error_m"].as_f64().unwrap();
     assert!(magyq_final <= 0.02 * walked, "MAGYQ final error {magyq_final} m of {walked} m");
     let md = std::fs::read_to_string(out.join("sim_pdr.md")).unwrap();
     assert!(md.contains("| magyq |") && md.contains("| gyint |"), "{md}");

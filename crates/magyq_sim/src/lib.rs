@@ -4,8 +4,9 @@
 //!
 //! - [`scenario`]: the TOML scenario file ([`ScenarioSpec`]) and the built [`Scenario`].
 //! - [`trajectory`]: waypoint walks with rounded turns, speed ramps, stops, table periods, the
-//!   texting position with gait motion, sway and tremor; smooth (C²) in time, so the body rate
-//!   is the exact derivative of the attitude and the acceleration that of the position.
+//!   texting position or a swinging arm (`[hand] carry`) with gait motion, sway and tremor;
+//!   smooth (C²) in time, so the body rate is the exact derivative of the attitude and the
+//!   acceleration that of the position.
 //! - [`field`]: gravity, the geomagnetic field (F, I, D) and perturbations (dipoles, rows of
 //!   dipoles, uniform offsets).
 //! - [`sensor`]: white noise, random walk, bias instability, Gauss–Markov bias (Eqs 11–15);
