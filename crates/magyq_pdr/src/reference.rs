@@ -107,7 +107,7 @@ pub fn reference_steps(dt_s: f64, pos: &[[f64; 3]], p: &ReferenceStepParams) -> 
     let empty =
         ReferenceSteps { steps: 0.0, walking_s: 0.0, median_cadence_hz: f64::NAN, path_m: 0.0 };
     let win = (p.window_s / dt_s).round() as usize;
-    if n < win.max(3) || !(dt_s > 0.0) {
+    if n < win.max(3) || dt_s.is_nan() || dt_s <= 0.0 {
         return empty;
     }
     let half = ((p.path_window_s / dt_s).round() as usize / 2).max(1);

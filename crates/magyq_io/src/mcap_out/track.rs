@@ -73,7 +73,7 @@ impl TrackMcapWriter {
 
     fn stamp(&self, t_s: f64) -> Result<u64, IoError> {
         let ns = (t_s * 1e9).round();
-        if !(ns.is_finite() && ns >= 0.0 && ns < 1.8e19) {
+        if !(ns.is_finite() && (0.0..1.8e19).contains(&ns)) {
             return Err(IoError::InvalidOutput {
                 path: self.path.clone(),
                 reason: format!("time {t_s} s cannot be an MCAP time (it must be ≥ 0)"),
