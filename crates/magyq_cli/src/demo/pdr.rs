@@ -35,7 +35,7 @@ pub(crate) fn pdr_demo(configs: &[ConfigEntry]) -> Result<Option<PdrDemo>, CliEr
     let sim_err = |e: magyq_sim::SimError| CliError::run(anyhow!("simulated walk: {e}"));
     let spec = ScenarioSpec::from_toml_str(WALK_SCENARIO, file).map_err(sim_err)?;
     let sc = Scenario::build(spec, Path::new("."), file).map_err(sim_err)?;
-    let walk = sim_walk(&sc);
+    let walk = sim_walk(&sc)?;
     // Eq 47 fitted to the walk's known speed (the paper's individually calibrated {a, b, c}):
     // the same lengths for both headings
     let params = calibrate_on(&walk)?;

@@ -21,7 +21,8 @@ pub(crate) struct SimWalk {
     pub name: String,
     /// The readings (no truth attached).
     pub records: Vec<Record>,
-    /// Device (north, east) per sample, m (magnetic north, as the filters' headings).
+    /// Device (north, east) per sample, m (magnetic north, as the filters' headings); never
+    /// empty.
     pub truth: Vec<(f64, f64)>,
     /// Steps of the walker.
     pub true_steps: usize,
@@ -33,8 +34,8 @@ pub(crate) struct SimWalk {
     pub speed_m_s: f64,
 }
 
-/// Simulates `sc` into memory.
-pub(crate) fn sim_walk(sc: &Scenario) -> SimWalk {
+/// Simulates `sc` into memory; a scenario without samples is an error.
+pub(crate) fn sim_walk(sc: &Scenario) -> Result<SimWalk, CliError> {
     let (mut records, mut truth, mut true_steps) = (Vec::new(), Vec::new(), 0usize);
     for s in sc.samples() {
         true_steps += usize::from(s.truth.step);
@@ -44,7 +45,10 @@ pub(crate) fn sim_walk(sc: &Scenario) -> SimWalk {
     let dt = 1.0 / sc.spec.rate_hz;
     let walked_m =
         (0..records.len()).map(|k| sc.trajectory.at(k as f64 * dt).walker_speed_m_s * dt).sum();
-    SimWalk {
+    if records.is_empty() {
+        return Err(CliError::config(anyhow!("scenario {}: no samples", sc.spec.name)));
+    }
+    Ok(SimWalk {
         name: sc.spec.name.clone(),
         records,
         truth,
@@ -52,7 +56,7 @@ pub(crate) fn sim_walk(sc: &Scenario) -> SimWalk {
         walked_m,
         rate_hz: sc.spec.rate_hz,
         speed_m_s: sc.spec.gait.speed_m_s,
-    }
+    })
 }
 
 /// A PDR config with the default detector, `step_length` and the track starting at `start`.

@@ -49,9 +49,9 @@ pub(crate) fn run(args: &PdrSimEvalArgs) -> Result<(), CliError> {
     } else {
         load_configs(&args.configs)?
     };
-    let cal = sim_walk(&cal_sc);
+    let cal = sim_walk(&cal_sc)?;
     let params = calibrate_on(&cal)?;
-    let walk = sim_walk(&walk_sc);
+    let walk = sim_walk(&walk_sc)?;
     let start = walk.truth[0];
     let mut md = String::new();
     let _ = writeln!(md, "# PDR on the simulated walk {}\n", walk.name);
