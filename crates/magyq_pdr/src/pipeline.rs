@@ -37,7 +37,7 @@ pub struct Pdr {
     hist_yaw_cos: Box<[f64]>,
     hist_len: usize,
     hist_head: usize,
-    out: [PdrStep; crate::detector::MAX_CONFIRM_STEPS + 1],
+    out: [PdrStep; crate::detector::MAX_STEPS_PER_PUSH],
     out_len: usize,
     any_attitude: bool,
 }
@@ -67,7 +67,7 @@ impl Pdr {
                 heading_rad: f64::NAN,
                 north_m: f64::NAN,
                 east_m: f64::NAN,
-            }; crate::detector::MAX_CONFIRM_STEPS + 1],
+            }; crate::detector::MAX_STEPS_PER_PUSH],
             out_len: 0,
             any_attitude: false,
         })
@@ -92,15 +92,22 @@ impl Pdr {
             let [w, x, y, z] = q;
             let (num, den) = (2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
             if let Some(m) = &mut self.misalignment {
-                let r = num.hypot(den);
-                if r > 0.0 {
+                // |num|, |den| ≤ 2 for a unit quaternion: no overflow guard (hypot) needed
+                let r2 = num * num + den * den;
+                if r2 > 0.0 {
+                    let k = 1.0 / r2.sqrt();
                     let a = rotate(q, acc_body);
-                    m.push_sin_cos(t_s, [a[0], a[1]], num / r, den / r);
+                    m.push_sin_cos(t_s, [a[0], a[1]], num * k, den * k);
                 }
             }
             self.remember(t_s, num, den);
         }
         let steps = self.detector.push(t_s, acc_body);
+        if steps.is_empty() {
+            // the usual sample: nothing to copy
+            self.out_len = 0;
+            return &self.out[..0];
+        }
         let (buf, n) = copy_steps(steps);
         self.take_steps(&buf[..n])
     }
@@ -165,8 +172,8 @@ impl Pdr {
 
 fn copy_steps(
     steps: &[crate::Step],
-) -> ([crate::Step; crate::detector::MAX_CONFIRM_STEPS + 1], usize) {
-    let mut buf = [crate::Step { t_s: 0.0, freq_hz: 0.0 }; crate::detector::MAX_CONFIRM_STEPS + 1];
+) -> ([crate::Step; crate::detector::MAX_STEPS_PER_PUSH], usize) {
+    let mut buf = [crate::Step { t_s: 0.0, freq_hz: 0.0 }; crate::detector::MAX_STEPS_PER_PUSH];
     let n = steps.len().min(buf.len());
     buf[..n].copy_from_slice(&steps[..n]);
     (buf, n)
