@@ -20,7 +20,7 @@ def test_presets_are_every_config_file_with_its_current_text():
 
 
 def test_preset_order_is_the_shipped_list():
-    text = (REPO / "crates" / "magyq_cli" / "src" / "shipped.rs").read_text()
+    text = (REPO / "crates" / "magyq_eval" / "src" / "shipped.rs").read_text()
     shipped = [line.split('"')[1] for line in text.splitlines()
                if line.strip().startswith('("configs/') or line.strip().startswith('"configs/')]
     stems = [s[len("configs/"):-len(".toml")] for s in shipped]

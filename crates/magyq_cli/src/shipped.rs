@@ -1,65 +1,12 @@
-//! The shipped configs (`configs/*.toml`) and the tyrex preset of MAGYQ (`configs/tyrex/`),
-//! embedded in the binary: **the one list of them**.
-//!
-//! `magyq demo` and `magyq eval` without `--configs` run [`SHIPPED_CONFIGS`], in this order
-//! (which is also the colour order of the plots); `magyq eval --dataset tyrex` runs them with
-//! each filter that has a preset in [`TYREX_PRESETS`] replaced by it. A test checks that every
-//! config file is listed here.
+//! The shipped configs parsed and built, for `magyq demo` and `magyq eval`; the list itself is
+//! [`magyq_eval::shipped`] (shared with the Python presets). A test checks that every config
+//! file is listed there.
 
 use magyq_eval::compare::ConfigEntry;
+#[cfg(test)]
 use magyq_filters::overlay;
 
-/// `(path in the repository, TOML text)` of every shipped filter config.
-pub const SHIPPED_CONFIGS: &[(&str, &str)] = &[
-    ("configs/magyq.toml", include_str!("../../../configs/magyq.toml")),
-    ("configs/madgwick.toml", include_str!("../../../configs/madgwick.toml")),
-    (
-        "configs/madgwick_reference_code.toml",
-        include_str!("../../../configs/madgwick_reference_code.toml"),
-    ),
-    ("configs/mahony.toml", include_str!("../../../configs/mahony.toml")),
-    (
-        "configs/mahony_reference_code.toml",
-        include_str!("../../../configs/mahony_reference_code.toml"),
-    ),
-    ("configs/gyint.toml", include_str!("../../../configs/gyint.toml")),
-    ("configs/marg_ekf.toml", include_str!("../../../configs/marg_ekf.toml")),
-    ("configs/mekf.toml", include_str!("../../../configs/mekf.toml")),
-    ("configs/mekf_robust.toml", include_str!("../../../configs/mekf_robust.toml")),
-    ("configs/euler_dcm.toml", include_str!("../../../configs/euler_dcm.toml")),
-    ("configs/quest.toml", include_str!("../../../configs/quest.toml")),
-];
-
-/// `(path, TOML text)` of the tyrex presets; a preset replaces the shipped config of the same
-/// file name. Every shipped config starts without a static period after 1 s, so only MAGYQ has
-/// one: the paper's filter has no parameter set for both datasets (its BROAD values score 55°
-/// on the phones, the preset's 14°; README, docs/filters.md).
-pub const TYREX_PRESETS: &[(&str, &str)] =
-    &[("configs/tyrex/magyq.toml", include_str!("../../../configs/tyrex/magyq.toml"))];
-
-/// Prefix of the source of an embedded config.
-const EMBEDDED: &str = "embedded:";
-
-/// The bases of `extends` among the embedded configs: `reference` relative to the embedded
-/// file `from` (`embedded:configs/tyrex/magyq.toml` + `../magyq.toml`).
-pub fn embedded_loader(
-    reference: &str,
-    from: &str,
-) -> Result<overlay::Source, magyq_filters::ConfigError> {
-    let path = overlay::join_normalised(from.strip_prefix(EMBEDDED).unwrap_or(from), reference);
-    SHIPPED_CONFIGS
-        .iter()
-        .chain(TYREX_PRESETS)
-        .find(|(p, _)| *p == path)
-        .map(|(p, text)| overlay::Source {
-            file: format!("{EMBEDDED}{p}"),
-            text: (*text).to_owned(),
-        })
-        .ok_or_else(|| magyq_filters::ConfigError::Read {
-            file: format!("{EMBEDDED}{path}"),
-            reason: "not a shipped config (an embedded config extends shipped ones only)".into(),
-        })
-}
+pub use magyq_eval::shipped::{EMBEDDED, SHIPPED_CONFIGS, TYREX_PRESETS, embedded_loader};
 
 fn entries(list: &[(&str, &str)]) -> Result<Vec<ConfigEntry>, magyq_filters::ConfigError> {
     list.iter()
@@ -120,7 +67,11 @@ mod tests {
     fn check_listed_and_current(list: &[(&str, &str)], sub: &str) {
         let mut listed: Vec<String> = list.iter().map(|(p, _)| (*p).to_owned()).collect();
         listed.sort();
-        assert_eq!(listed, tomls_in(sub), "shipped.rs must list every configs/{sub}*.toml");
+        assert_eq!(
+            listed,
+            tomls_in(sub),
+            "magyq_eval::shipped must list every configs/{sub}*.toml"
+        );
         for (path, text) in list {
             let file = std::fs::read_to_string(repo().join(path)).unwrap();
             assert_eq!(&file, text, "{path} embedded text is current");

@@ -7,6 +7,7 @@
 //! - [`compare`]: every config on every recording, in parallel, with per-run sinks and traces.
 //! - [`groups`]: the trial groups of the datasets' `trials.json`; [`report`]: markdown tables.
 //! - [`plot`]: SVG plots (bars, error over time, the run timeline).
+//! - [`shipped`]: the shipped configs and presets, embedded.
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
 mod atomic;
@@ -19,6 +20,7 @@ pub mod plot;
 pub mod recording;
 pub mod report;
 pub mod run;
+pub mod shipped;
 pub mod tyrex_metric;
 
 pub use atomic::write_atomic;

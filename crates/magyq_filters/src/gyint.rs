@@ -30,6 +30,14 @@ impl Default for GyIntSpec {
     }
 }
 
+impl magyq_spec::Kind for GyIntSpec {
+    const KIND: &'static str = "gyint";
+}
+
+magyq_spec::inventory::submit!(crate::filter_part::<GyIntSpec>(
+    "gyroscope integration with a nominal bias, TRIAD start (paper §8.2.1)"
+));
+
 #[typetag::serde(name = "gyint")]
 impl FilterSpec for GyIntSpec {
     fn build(&self, ctx: &BuildContext, path: &KeyPath) -> Result<Box<dyn Filter>, SpecError> {

@@ -75,6 +75,14 @@ impl Default for MadgwickSpec {
     }
 }
 
+impl magyq_spec::Kind for MadgwickSpec {
+    const KIND: &'static str = "madgwick";
+}
+
+magyq_spec::inventory::submit!(crate::filter_part::<MadgwickSpec>(
+    "Madgwick gradient-descent MARG filter (β)"
+));
+
 #[typetag::serde(name = "madgwick")]
 impl FilterSpec for MadgwickSpec {
     fn build(&self, ctx: &BuildContext, path: &KeyPath) -> Result<Box<dyn Filter>, SpecError> {

@@ -71,6 +71,14 @@ impl Default for MahonySpec {
     }
 }
 
+impl magyq_spec::Kind for MahonySpec {
+    const KIND: &'static str = "mahony";
+}
+
+magyq_spec::inventory::submit!(crate::filter_part::<MahonySpec>(
+    "Mahony nonlinear complementary filter (Kp, Ki)"
+));
+
 #[typetag::serde(name = "mahony")]
 impl FilterSpec for MahonySpec {
     fn build(&self, ctx: &BuildContext, path: &KeyPath) -> Result<Box<dyn Filter>, SpecError> {

@@ -96,6 +96,27 @@ const DETECTOR_COLUMNS: [&str; 3] = ["in_period", "earth_reference", "period_id"
 /// Largest measurement dimension the pipeline sizes its engine for.
 const MAX_MEAS_DIM: usize = 6;
 
+impl magyq_spec::Kind for EkfSpec {
+    const KIND: &'static str = "ekf";
+}
+
+magyq_spec::inventory::submit!(crate::filter_part_with::<EkfSpec>(
+    "EKF assembled from a process model, detectors and measurement updates (shown: gyro_quaternion process, no updates)",
+    ekf_default_toml
+));
+
+/// The default `print-default ekf` shows: a `gyro_quaternion` process and nothing else.
+fn ekf_default_toml() -> magyq_spec::part::TomlResult {
+    crate::filter_toml(Box::new(EkfSpec {
+        init: InitSpec::default(),
+        process: Box::new(magyq_process::GyroQuaternionSpec::default()),
+        detectors: DetectorsSpec::default(),
+        updates: Vec::new(),
+        stack_updates: false,
+        defer_covariance: false,
+    }))
+}
+
 #[typetag::serde(name = "ekf")]
 impl FilterSpec for EkfSpec {
     fn build(&self, ctx: &BuildContext, path: &KeyPath) -> Result<Box<dyn Filter>, SpecError> {

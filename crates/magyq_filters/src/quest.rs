@@ -113,6 +113,14 @@ const DIAG_NAMES: [&str; 7] = [
     "quest.loss",
 ];
 
+impl magyq_spec::Kind for QuestSpec {
+    const KIND: &'static str = "quest";
+}
+
+magyq_spec::inventory::submit!(crate::filter_part::<QuestSpec>(
+    "gyro integration reset to the QUEST attitude in Earth-field periods (paper §8.2.1)"
+));
+
 #[typetag::serde(name = "quest")]
 impl FilterSpec for QuestSpec {
     fn build(&self, ctx: &BuildContext, path: &KeyPath) -> Result<Box<dyn Filter>, SpecError> {

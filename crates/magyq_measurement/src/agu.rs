@@ -92,6 +92,14 @@ impl AguSpec {
     }
 }
 
+impl magyq_spec::Kind for AguSpec {
+    const KIND: &'static str = "agu";
+}
+
+magyq_spec::inventory::submit!(crate::measurement_part::<AguSpec>(
+    "acceleration gradient update (Eqs 44–46)"
+));
+
 #[typetag::serde(name = "agu")]
 impl MeasurementModelSpec for AguSpec {
     fn build(&self, path: &KeyPath, layout: &StateLayout) -> Result<BoxedMeasurement, SpecError> {

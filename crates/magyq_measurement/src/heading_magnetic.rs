@@ -201,6 +201,14 @@ impl HeadingMagneticSpec {
     }
 }
 
+impl magyq_spec::Kind for HeadingMagneticSpec {
+    const KIND: &'static str = "heading_magnetic";
+}
+
+magyq_spec::inventory::submit!(crate::measurement_part::<HeadingMagneticSpec>(
+    "heading-only magnetometer update with norm/dip disturbance rejection"
+));
+
 #[typetag::serde(name = "heading_magnetic")]
 impl MeasurementModelSpec for HeadingMagneticSpec {
     fn build(&self, path: &KeyPath, layout: &StateLayout) -> Result<BoxedMeasurement, SpecError> {

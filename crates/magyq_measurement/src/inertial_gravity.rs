@@ -149,6 +149,14 @@ impl InertialGravitySpec {
     }
 }
 
+impl magyq_spec::Kind for InertialGravitySpec {
+    const KIND: &'static str = "inertial_gravity";
+}
+
+magyq_spec::inventory::submit!(crate::measurement_part::<InertialGravitySpec>(
+    "gravity direction from the accelerometer low-passed in a strapdown frame (Eqs 36–37)"
+));
+
 #[typetag::serde(name = "inertial_gravity")]
 impl MeasurementModelSpec for InertialGravitySpec {
     fn build(&self, path: &KeyPath, layout: &StateLayout) -> Result<BoxedMeasurement, SpecError> {

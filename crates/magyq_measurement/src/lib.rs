@@ -21,6 +21,7 @@ pub mod heading_magnetic;
 pub mod inertial_gravity;
 pub mod lowpass;
 pub mod maru;
+mod part;
 pub mod qsf_acceleration;
 pub mod qsf_magnetic;
 pub mod spec;
@@ -35,6 +36,7 @@ pub use heading_magnetic::{HeadingMagnetic, HeadingMagneticSpec};
 pub use inertial_gravity::{InertialGravity, InertialGravitySpec};
 pub use lowpass::Lowpass3;
 pub use maru::{Maru, MaruSpec, maru_innovation};
+pub use part::measurement_part;
 pub use qsf_acceleration::{
     QsfAcceleration, QsfAccelerationSpec, qsf_acceleration_innovation,
     qsf_acceleration_innovation_rotation_error,

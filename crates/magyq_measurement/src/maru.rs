@@ -84,6 +84,14 @@ impl MaruSpec {
     }
 }
 
+impl magyq_spec::Kind for MaruSpec {
+    const KIND: &'static str = "maru";
+}
+
+magyq_spec::inventory::submit!(crate::measurement_part::<MaruSpec>(
+    "magnetic angular rate update (Eqs 39–43)"
+));
+
 #[typetag::serde(name = "maru")]
 impl MeasurementModelSpec for MaruSpec {
     fn build(&self, path: &KeyPath, layout: &StateLayout) -> Result<BoxedMeasurement, SpecError> {

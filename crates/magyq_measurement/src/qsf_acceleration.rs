@@ -85,6 +85,14 @@ impl QsfAccelerationSpec {
     }
 }
 
+impl magyq_spec::Kind for QsfAccelerationSpec {
+    const KIND: &'static str = "qsf_acceleration";
+}
+
+magyq_spec::inventory::submit!(crate::measurement_part::<QsfAccelerationSpec>(
+    "quasi-static acceleration field update (Eqs 36–38)"
+));
+
 #[typetag::serde(name = "qsf_acceleration")]
 impl MeasurementModelSpec for QsfAccelerationSpec {
     fn build(&self, path: &KeyPath, layout: &StateLayout) -> Result<BoxedMeasurement, SpecError> {

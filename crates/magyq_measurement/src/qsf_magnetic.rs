@@ -78,6 +78,14 @@ impl QsfMagneticSpec {
     }
 }
 
+impl magyq_spec::Kind for QsfMagneticSpec {
+    const KIND: &'static str = "qsf_magnetic";
+}
+
+magyq_spec::inventory::submit!(crate::measurement_part::<QsfMagneticSpec>(
+    "quasi-static magnetic field update (Eqs 35, 37–38)"
+));
+
 #[typetag::serde(name = "qsf_magnetic")]
 impl MeasurementModelSpec for QsfMagneticSpec {
     fn build(&self, path: &KeyPath, layout: &StateLayout) -> Result<BoxedMeasurement, SpecError> {

@@ -96,6 +96,14 @@ impl ZeroRateSpec {
     }
 }
 
+impl magyq_spec::Kind for ZeroRateSpec {
+    const KIND: &'static str = "zero_rate";
+}
+
+magyq_spec::inventory::submit!(crate::measurement_part::<ZeroRateSpec>(
+    "rest detection and the zero-rate gyro bias update"
+));
+
 #[typetag::serde(name = "zero_rate")]
 impl MeasurementModelSpec for ZeroRateSpec {
     fn build(&self, path: &KeyPath, layout: &StateLayout) -> Result<BoxedMeasurement, SpecError> {

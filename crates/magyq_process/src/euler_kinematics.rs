@@ -132,6 +132,14 @@ impl EulerKinematicsSpec {
     }
 }
 
+impl magyq_spec::Kind for EulerKinematicsSpec {
+    const KIND: &'static str = "euler_kinematics";
+}
+
+magyq_spec::inventory::submit!(crate::process_part::<EulerKinematicsSpec>(
+    "roll/pitch/yaw Euler-rate kinematics with rate bias (DCM EKF)"
+));
+
 #[typetag::serde(name = "euler_kinematics")]
 impl ProcessModelSpec for EulerKinematicsSpec {
     fn build(&self, path: &KeyPath) -> Result<Box<dyn AttitudeProcess>, SpecError> {

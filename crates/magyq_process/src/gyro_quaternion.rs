@@ -120,6 +120,14 @@ impl GyroQuaternionSpec {
     }
 }
 
+impl magyq_spec::Kind for GyroQuaternionSpec {
+    const KIND: &'static str = "gyro_quaternion";
+}
+
+magyq_spec::inventory::submit!(crate::process_part::<GyroQuaternionSpec>(
+    "MAGYQ gyroscope quaternion model: [q, b_qω, b_a] (Eqs 19–32)"
+));
+
 #[typetag::serde(name = "gyro_quaternion")]
 impl ProcessModelSpec for GyroQuaternionSpec {
     fn build(&self, path: &KeyPath) -> Result<Box<dyn AttitudeProcess>, SpecError> {

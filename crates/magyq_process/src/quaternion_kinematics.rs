@@ -91,6 +91,14 @@ impl QuaternionKinematicsSpec {
     }
 }
 
+impl magyq_spec::Kind for QuaternionKinematicsSpec {
+    const KIND: &'static str = "quaternion_kinematics";
+}
+
+magyq_spec::inventory::submit!(crate::process_part::<QuaternionKinematicsSpec>(
+    "additive quaternion kinematics with gyro rate bias (MARG EKF)"
+));
+
 #[typetag::serde(name = "quaternion_kinematics")]
 impl ProcessModelSpec for QuaternionKinematicsSpec {
     fn build(&self, path: &KeyPath) -> Result<Box<dyn AttitudeProcess>, SpecError> {

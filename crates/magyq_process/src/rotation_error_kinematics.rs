@@ -94,6 +94,14 @@ impl RotationErrorKinematicsSpec {
     }
 }
 
+impl magyq_spec::Kind for RotationErrorKinematicsSpec {
+    const KIND: &'static str = "rotation_error_kinematics";
+}
+
+magyq_spec::inventory::submit!(crate::process_part::<RotationErrorKinematicsSpec>(
+    "multiplicative error-state (3-D attitude error) with rate bias"
+));
+
 #[typetag::serde(name = "rotation_error_kinematics")]
 impl ProcessModelSpec for RotationErrorKinematicsSpec {
     fn build(&self, path: &KeyPath) -> Result<Box<dyn AttitudeProcess>, SpecError> {

@@ -8,51 +8,7 @@ use pyo3::prelude::*;
 
 use crate::errors::config_error;
 
-/// `(preset name, path in the repository, TOML text)`: the shipped configs of `configs/` (the
-/// list of `magyq_cli::shipped`, same order) and the tyrex preset of MAGYQ. A pytest test checks
-/// that every `configs/*.toml` and `configs/tyrex/*.toml` is here with its current text.
-pub(crate) const PRESETS: &[(&str, &str, &str)] = &[
-    ("magyq", "configs/magyq.toml", include_str!("../../../configs/magyq.toml")),
-    ("madgwick", "configs/madgwick.toml", include_str!("../../../configs/madgwick.toml")),
-    (
-        "madgwick_reference_code",
-        "configs/madgwick_reference_code.toml",
-        include_str!("../../../configs/madgwick_reference_code.toml"),
-    ),
-    ("mahony", "configs/mahony.toml", include_str!("../../../configs/mahony.toml")),
-    (
-        "mahony_reference_code",
-        "configs/mahony_reference_code.toml",
-        include_str!("../../../configs/mahony_reference_code.toml"),
-    ),
-    ("gyint", "configs/gyint.toml", include_str!("../../../configs/gyint.toml")),
-    ("marg_ekf", "configs/marg_ekf.toml", include_str!("../../../configs/marg_ekf.toml")),
-    ("mekf", "configs/mekf.toml", include_str!("../../../configs/mekf.toml")),
-    ("mekf_robust", "configs/mekf_robust.toml", include_str!("../../../configs/mekf_robust.toml")),
-    ("euler_dcm", "configs/euler_dcm.toml", include_str!("../../../configs/euler_dcm.toml")),
-    ("quest", "configs/quest.toml", include_str!("../../../configs/quest.toml")),
-    ("tyrex/magyq", "configs/tyrex/magyq.toml", include_str!("../../../configs/tyrex/magyq.toml")),
-];
-
-/// Prefix of the source of an embedded preset.
-const EMBEDDED: &str = "embedded:";
-
-/// The bases of `extends` among the embedded presets (`embedded:configs/tyrex/magyq.toml` +
-/// `../magyq.toml`).
-fn embedded_loader(reference: &str, from: &str) -> Result<overlay::Source, ConfigError> {
-    let path = overlay::join_normalised(from.strip_prefix(EMBEDDED).unwrap_or(from), reference);
-    PRESETS
-        .iter()
-        .find(|(_, p, _)| *p == path)
-        .map(|(_, p, text)| overlay::Source {
-            file: format!("{EMBEDDED}{p}"),
-            text: (*text).to_owned(),
-        })
-        .ok_or_else(|| ConfigError::Read {
-            file: format!("{EMBEDDED}{path}"),
-            reason: "not a shipped config (a preset extends shipped ones only)".into(),
-        })
-}
+use magyq_eval::shipped::{EMBEDDED, embedded_loader, presets as embedded};
 
 /// A parsed config with the text and the name errors show for it.
 pub(crate) struct LoadedConfig {
@@ -91,7 +47,7 @@ pub(crate) enum ConfigArg {
 /// when it holds a line break or an `=`, and a file path otherwise.
 pub(crate) fn config_arg(obj: &Bound<'_, PyAny>) -> PyResult<ConfigArg> {
     if let Ok(s) = obj.extract::<String>() {
-        if let Some((_, path, text)) = PRESETS.iter().find(|(n, _, _)| *n == s) {
+        if let Some((_, path, text)) = embedded().find(|(n, _, _)| *n == s) {
             return Ok(ConfigArg::Preset(path, text));
         }
         if s.contains('\n') || s.contains('=') {
@@ -131,16 +87,17 @@ pub(crate) fn load(py: Python<'_>, arg: ConfigArg) -> PyResult<(LoadedConfig, Bo
 }
 
 /// The names of the shipped presets, for `magyq.Filter(name)`: every config of the repository's
-/// `configs/` (embedded in the module) and `"tyrex/magyq"`, MAGYQ's phone preset.
+/// `configs/` (embedded in the module) and `"tyrex/magyq"`, MAGYQ's phone preset, in the order
+/// of `magyq_eval::shipped`.
 #[pyfunction]
 pub(crate) fn presets() -> Vec<&'static str> {
-    PRESETS.iter().map(|(n, _, _)| *n).collect()
+    embedded().map(|(n, _, _)| n).collect()
 }
 
 /// The TOML text of the shipped preset `name`.
 #[pyfunction]
 pub(crate) fn preset_toml(name: &str) -> PyResult<&'static str> {
-    PRESETS.iter().find(|(n, _, _)| *n == name).map(|(_, _, t)| *t).ok_or_else(|| {
+    embedded().find(|(n, _, _)| *n == name).map(|(_, _, t)| t).ok_or_else(|| {
         pyo3::exceptions::PyKeyError::new_err(format!(
             "{name}: no such preset (magyq.presets(): {})",
             presets().join(", ")

@@ -46,6 +46,10 @@ macro_rules! earth_spec {
             }
         }
 
+        impl magyq_spec::Kind for $name {
+            const KIND: &'static str = $kind;
+        }
+
         #[typetag::serde(name = $kind)]
         impl DetectorSpec for $name {
             fn build(&self, path: &KeyPath) -> Result<Box<dyn Detector>, SpecError> {
@@ -62,12 +66,22 @@ earth_spec!(
     tol_doc = "0 (no test)"
 );
 
+magyq_spec::inventory::submit!(crate::detector_part::<EarthMagneticSpec>(
+    crate::DetectorSlot::Mag,
+    "every reading is the geomagnetic field unless its norm is off"
+));
+
 earth_spec!(
     /// Spec of `kind = "earth_gravity"`: every specific force y_a − b̂_a is gravity f^n
     /// (reference of Eq 36), unless its norm is off by more than `max_norm_deviation`.
     EarthGravitySpec, "earth_gravity", FieldKind::Acceleration, "m/s²", tol = 0.5,
     tol_doc = "0.5 m/s² (≈ 5 σ of a MEMS accelerometer norm at rest, spec §7)"
 );
+
+magyq_spec::inventory::submit!(crate::detector_part::<EarthGravitySpec>(
+    crate::DetectorSlot::Acc,
+    "every specific force is gravity unless its norm is off"
+));
 
 /// Detector built from an [`EarthMagneticSpec`] or [`EarthGravitySpec`].
 ///

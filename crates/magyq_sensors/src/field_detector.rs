@@ -115,6 +115,10 @@ macro_rules! field_spec {
             }
         }
 
+        impl magyq_spec::Kind for $name {
+            const KIND: &'static str = $kind;
+        }
+
         #[typetag::serde(name = $kind)]
         impl DetectorSpec for $name {
             fn build(&self, path: &KeyPath) -> Result<Box<dyn Detector>, SpecError> {
@@ -131,12 +135,22 @@ field_spec!(
     g1 = 2.0, g2 = 5.0, tol = 1.0
 );
 
+magyq_spec::inventory::submit!(crate::detector_part::<MagneticFieldSpec>(
+    crate::DetectorSlot::Mag,
+    "quasi-static magnetic field detector (Eqs 33–34 on ‖y_m‖)"
+));
+
 field_spec!(
     /// Spec of `kind = "acceleration_field"`: Eqs 33–34 on ‖y_a − b̂_a‖ (m/s², bias-corrected,
     /// spec §7); the payload and reference vector is h2(q̂)(y_a − b̂_a) (Eq 36).
     AccelerationFieldSpec, "acceleration_field", FieldKind::Acceleration, "m/s²",
     g1 = 0.2, g2 = 0.5, tol = 0.1
 );
+
+magyq_spec::inventory::submit!(crate::detector_part::<AccelerationFieldSpec>(
+    crate::DetectorSlot::Acc,
+    "quasi-static acceleration field detector (Eqs 33–34 on ‖y_a − b̂_a‖)"
+));
 
 /// The fields both specs share.
 struct Common {

@@ -9,6 +9,7 @@ pub mod field_detector;
 pub mod init;
 mod init_window;
 pub mod norm_period;
+mod part;
 pub mod rest;
 pub mod sample;
 pub mod sensor_set;
@@ -22,6 +23,7 @@ pub use field_detector::{
 };
 pub use init::{InitError, InitSpec, StaticInitializer, StaticWindow, TimeoutPolicy};
 pub use norm_period::{NormPeriod, PeriodEvent};
+pub use part::{DetectorSlot, detector_part};
 pub use rest::{RestDetector, RestSpec};
 pub use sample::ImuSample;
 pub use sensor_set::{Sensor, SensorNeed, SensorSet};

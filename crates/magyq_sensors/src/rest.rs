@@ -76,6 +76,15 @@ impl RestSpec {
     }
 }
 
+impl magyq_spec::Kind for RestSpec {
+    const KIND: &'static str = "rest";
+}
+
+magyq_spec::inventory::submit!(crate::detector_part::<RestSpec>(
+    crate::DetectorSlot::Acc,
+    "rest detector: quiet gyro and steady field norms (static periods)"
+));
+
 #[typetag::serde(name = "rest")]
 impl DetectorSpec for RestSpec {
     fn build(&self, path: &KeyPath) -> Result<Box<dyn Detector>, SpecError> {

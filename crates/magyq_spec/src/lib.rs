@@ -3,11 +3,16 @@
 //! A spec is the serde/typetag form of a part (filter, process model, measurement model,
 //! detector). Its `build()` validates the values and fails with a [`SpecError`] that names the
 //! key path (`filter.updates[1].sigma_ut`) and the reason, so a bad config fails at build time,
-//! never mid-run.
+//! never mid-run. Every part registers itself in [`part`]'s registry.
 
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
 use std::fmt;
+
+pub mod part;
+
+pub use inventory;
+pub use part::{Category, Kind, Part};
 
 /// A dotted key path into a config (`filter.updates[1].sigma_ut`).
 #[derive(Debug, Clone, PartialEq, Eq, Default)]

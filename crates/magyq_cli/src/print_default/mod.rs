@@ -4,7 +4,7 @@
 mod registry;
 mod render;
 
-pub use registry::{Category, PARTS, Part};
+pub use registry::{Category, Part, find, parts, title};
 pub use render::render;
 
 use crate::CliError;
@@ -21,9 +21,10 @@ pub struct PrintDefaultArgs {
 
 fn listing() -> String {
     let mut s = String::new();
+    let parts = parts();
     for cat in Category::ALL {
-        s.push_str(&format!("{}:\n", cat.title()));
-        for p in PARTS.iter().filter(|p| p.category == cat) {
+        s.push_str(&format!("{}:\n", title(cat)));
+        for p in parts.iter().filter(|p| p.category == cat) {
             s.push_str(&format!("  {:<26} {}\n", p.kind, p.summary));
         }
     }
@@ -38,8 +39,8 @@ pub(crate) fn run(args: &PrintDefaultArgs) -> Result<(), CliError> {
             return Ok(());
         }
     };
-    let Some(part) = PARTS.iter().find(|p| p.kind == kind.as_str()) else {
-        let kinds: Vec<&str> = PARTS.iter().map(|p| p.kind).collect();
+    let Some(part) = find(kind) else {
+        let kinds: Vec<&str> = parts().iter().map(|p| p.kind).collect();
         return Err(CliError::config(anyhow::anyhow!(
             "unknown kind {kind:?}; known kinds: {} (`magyq print-default --list` describes them)",
             kinds.join(", ")

@@ -1,19 +1,16 @@
 //! Rendering a part's default as a commented TOML snippet placed in its config table.
 
-use magyq_filters::FilterSpec;
-use magyq_measurement::MeasurementModelSpec;
-use magyq_process::ProcessModelSpec;
-use magyq_sensors::DetectorSpec;
 use serde::Serialize;
+use toml::Table;
 
-use super::registry::{Category, DefaultSpec, Part};
+use super::registry::{Category, Part};
 
 #[derive(Serialize)]
 struct FilterFile<'a> {
     name: &'a str,
     description: &'a str,
     frame: &'a str,
-    filter: &'a dyn FilterSpec,
+    filter: &'a Table,
 }
 
 #[derive(Serialize)]
@@ -23,12 +20,12 @@ struct In<T: Serialize> {
 
 #[derive(Serialize)]
 struct Process<'a> {
-    process: &'a dyn ProcessModelSpec,
+    process: &'a Table,
 }
 
 #[derive(Serialize)]
 struct Updates<'a> {
-    updates: [&'a dyn MeasurementModelSpec; 1],
+    updates: [&'a Table; 1],
 }
 
 #[derive(Serialize)]
@@ -39,9 +36,9 @@ struct Detectors<'a> {
 #[derive(Serialize)]
 struct Slot<'a> {
     #[serde(skip_serializing_if = "Option::is_none")]
-    mag: Option<&'a dyn DetectorSpec>,
+    mag: Option<&'a Table>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    acc: Option<&'a dyn DetectorSpec>,
+    acc: Option<&'a Table>,
 }
 
 fn header(part: &Part) -> String {
@@ -72,22 +69,21 @@ fn header(part: &Part) -> String {
 
 /// The default TOML of `part`, with a header comment saying what it is and where it goes.
 pub fn render(part: &Part) -> Result<String, toml::ser::Error> {
-    let body = match (part.default)() {
-        DefaultSpec::Filter(f) => toml::to_string(&FilterFile {
+    let spec = (part.default)()?;
+    let body = match part.category {
+        Category::Filter => toml::to_string(&FilterFile {
             name: part.kind,
             description: part.summary,
             frame: "ned",
-            filter: f.as_ref(),
+            filter: &spec,
         })?,
-        DefaultSpec::Process(p) => {
-            toml::to_string(&In { filter: Process { process: p.as_ref() } })?
+        Category::ProcessModel => toml::to_string(&In { filter: Process { process: &spec } })?,
+        Category::MeasurementModel => {
+            toml::to_string(&In { filter: Updates { updates: [&spec] } })?
         }
-        DefaultSpec::Measurement(m) => {
-            toml::to_string(&In { filter: Updates { updates: [m.as_ref()] } })?
-        }
-        DefaultSpec::Detector(d) => {
+        Category::Detector => {
             let acc = part.slot.ends_with(".acc");
-            let slot = Slot { mag: (!acc).then_some(d.as_ref()), acc: acc.then_some(d.as_ref()) };
+            let slot = Slot { mag: (!acc).then_some(&spec), acc: acc.then_some(&spec) };
             toml::to_string(&In { filter: Detectors { detectors: slot } })?
         }
     };
