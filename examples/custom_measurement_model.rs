@@ -1,20 +1,27 @@
-//! The plug-in point: a measurement model defined outside the workspace crates, registered with
-//! typetag, and named by a TOML config.
+//! A measurement model of your own, named by TOML and run by the shipped `magyq` CLI.
 //!
-//! The model here is a plain tilt update: when the accelerometer norm is close to gravity, it
-//! compares the specific force rotated into the nav frame with (0, 0, −g) (NED), like the QSF
-//! acceleration update of paper Eq 36 with the Earth reference, but with its own detector-free
-//! gate. Run it with
+//! This one file is all a new part needs: its spec (the TOML keys), its `KIND`, its registration
+//! (`#[typetag::serde]` for parsing, `inventory::submit!` for `print-default` and the lists) and
+//! the running model. `main` is the shipped CLI's entry point, so this example is `magyq` with
+//! one more kind (docs/extending.md):
 //!
 //! ```text
-//! cargo run --release --example custom_measurement_model [BROAD .csv.gz]
+//! cargo run --release --example custom_measurement_model -- print-default example_tilt
+//! cargo run --release --example custom_measurement_model -- run \
+//!     --config examples/custom_measurement_model.toml \
+//!     --input tests/data/broad/01_undisturbed_slow_rotation_A.csv.gz --output tilt.csv
 //! ```
+//!
+//! The model is a plain tilt update: when the accelerometer norm is close to gravity, it
+//! compares the specific force rotated into the nav frame with (0, 0, −g) (NED), like the QSF
+//! acceleration update of paper Eq 36 with the Earth reference, but with its own detector-free
+//! gate.
 
 use magyq::ekf::{BlockKind, MatWriter, MeasurementModel, ModelError, StateLayout};
 use magyq::geometry::{Quat, h1, h2};
-use magyq::measurement::{BoxedMeasurement, MeasurementModelSpec};
+use magyq::measurement::{BoxedMeasurement, MeasurementModelSpec, measurement_part};
 use magyq::sensors::Epoch;
-use magyq::spec::{KeyPath, SpecError, positive};
+use magyq::spec::{Kind, KeyPath, SpecError, positive};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -35,6 +42,14 @@ impl Default for TiltSpec {
         Self { gravity_m_s2: 9.81, max_norm_error_m_s2: 0.2, sigma_m_s2: 0.5 }
     }
 }
+
+impl Kind for TiltSpec {
+    const KIND: &'static str = "example_tilt";
+}
+
+magyq::spec::inventory::submit!(measurement_part::<TiltSpec>(
+    "example: tilt from the accelerometer when its norm is close to gravity"
+));
 
 #[typetag::serde(name = "example_tilt")]
 impl MeasurementModelSpec for TiltSpec {
@@ -88,18 +103,8 @@ impl MeasurementModel<Epoch> for Tilt {
     }
 }
 
-/// A config that names the plugged-in kind.
-pub const CONFIG: &str = r#"
-name = "gyro_quaternion_with_tilt"
-frame = "ned"
-[filter]
-kind = "ekf"
-[filter.process]
-kind = "gyro_quaternion"
-[[filter.updates]]
-kind = "example_tilt"
-sigma_m_s2 = 0.5
-"#;
+/// A config that names the plugged-in kind (`examples/custom_measurement_model.toml`).
+pub const CONFIG: &str = include_str!("custom_measurement_model.toml");
 
 /// Runs [`CONFIG`] on a BROAD recording and returns the report.
 pub fn run_on(
@@ -112,22 +117,18 @@ pub fn run_on(
     Ok(magyq::eval::run_filter(filter.as_mut(), source, |_, _, _| Ok(()))?)
 }
 
+/// The shipped CLI with this file's part linked in: `magyq` run with `args` (the first is the
+/// program name).
+pub fn magyq_cli<I, T>(args: I) -> std::process::ExitCode
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    magyq::link_all_parts();
+    magyq::cli::main_with_args(args)
+}
+
 #[allow(dead_code)]
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let default = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/data/broad/01_undisturbed_slow_rotation_A.csv.gz"
-    );
-    let input = std::env::args().nth(1).unwrap_or_else(|| default.to_owned());
-    let report = run_on(std::path::Path::new(&input))?;
-    if let Some(s) = report.score {
-        println!(
-            "example_tilt on {input}: {} samples, BROAD RMSE total {:.2}°, heading {:.2}°, inclination {:.2}°",
-            s.n_scored, s.total_rmse_deg, s.heading_rmse_deg, s.inclination_rmse_deg
-        );
-    }
-    for (name, n) in report.summary.counters {
-        println!("  {name}: {n}");
-    }
-    Ok(())
+fn main() -> std::process::ExitCode {
+    magyq_cli(std::env::args_os())
 }

@@ -68,7 +68,9 @@ fn tomls(dir: &Path, out: &mut Vec<PathBuf>) {
 
 /// `(category, kind)` of every part a config's `[filter]` names.
 fn kinds_named(filter: &toml::Value) -> Vec<(Category, &str)> {
-    let kind = |v: &'_ toml::Value| v.get("kind").and_then(toml::Value::as_str);
+    fn kind(v: &toml::Value) -> Option<&str> {
+        v.get("kind").and_then(toml::Value::as_str)
+    }
     let mut v: Vec<(Category, &str)> =
         kind(filter).map(|k| (Category::Filter, k)).into_iter().collect();
     if let Some(k) = filter.get("process").and_then(kind) {
