@@ -21,7 +21,7 @@ use magyq::ekf::{BlockKind, MatWriter, MeasurementModel, ModelError, StateLayout
 use magyq::geometry::{Quat, h1, h2};
 use magyq::measurement::{BoxedMeasurement, MeasurementModelSpec, measurement_part};
 use magyq::sensors::Epoch;
-use magyq::spec::{Kind, KeyPath, SpecError, positive};
+use magyq::spec::{KeyPath, Kind, SpecError, positive};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 

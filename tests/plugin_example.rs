@@ -2,6 +2,8 @@
 //! TOML config and changes the result.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+use magyq::spec::Kind;
+
 mod common;
 #[path = "../examples/custom_measurement_model.rs"]
 #[allow(dead_code)]
@@ -91,7 +93,9 @@ fn the_shipped_cli_with_the_part_linked_in_runs_a_toml_naming_it() {
     assert_eq!(rows.len(), 300, "one row per sample");
     let applied = rows
         .iter()
-        .filter(|r| r.split(',').nth(status) == Some(&magyq::filters::pipeline::status::APPLIED.to_string()))
+        .filter(|r| {
+            r.split(',').nth(status) == Some(&magyq::filters::pipeline::status::APPLIED.to_string())
+        })
         .count();
     assert!(applied > 200, "the tilt update applied at {applied} of 300 samples");
 }
@@ -100,6 +104,8 @@ fn the_shipped_cli_with_the_part_linked_in_runs_a_toml_naming_it() {
 fn the_shipped_cli_lists_the_part_and_validates_its_toml() {
     let part = magyq::spec::part::find("example_tilt").expect("registered by the example");
     assert_eq!(part.category, magyq::spec::Category::MeasurementModel);
+    let default = (part.default)().unwrap();
+    assert_eq!(default["kind"].as_str(), Some(example::TiltSpec::KIND), "typetag name is KIND");
     assert!(magyq::link_all_parts().iter().any(|p| p.kind == "example_tilt"));
     let ok = std::process::ExitCode::SUCCESS;
     assert_eq!(example::magyq_cli(["magyq", "print-default", "example_tilt"]), ok);
@@ -107,5 +113,9 @@ fn the_shipped_cli_lists_the_part_and_validates_its_toml() {
     let typo = dir.path().join("typo.toml");
     std::fs::write(&typo, example::CONFIG.replace("sigma_m_s2", "sigma_ms2")).unwrap();
     let code = example::magyq_cli(["magyq".as_ref(), "validate".as_ref(), typo.as_os_str()]);
-    assert_eq!(code, std::process::ExitCode::from(2), "a misspelt key of the part is a config error");
+    assert_eq!(
+        code,
+        std::process::ExitCode::from(2),
+        "a misspelt key of the part is a config error"
+    );
 }

@@ -11,8 +11,9 @@ pub type BoxedMeasurement = Box<dyn MeasurementModel<Epoch>>;
 
 /// TOML form of a measurement model (`kind = "..."` in `[[filter.updates]]`).
 ///
-/// Implement it (with `#[typetag::serde(name = "...")]`) in any crate to add an update that
-/// configs can name; the crate must be linked into the binary (see the facade crate `magyq`).
+/// Implement it (with `#[typetag::serde(name = "...")]`, a `magyq_spec::Kind` and the
+/// registry entry [`measurement_part`](crate::measurement_part)) in any crate to add an update
+/// that configs can name; the crate must be linked into the binary (docs/extending.md).
 #[typetag::serde(tag = "kind")]
 pub trait MeasurementModelSpec: Debug + Send + Sync {
     /// Validates the spec against the filter's state layout and builds the model; errors name
