@@ -17,7 +17,7 @@ fn build(toml: &str) -> Box<dyn Filter> {
 }
 
 /// The shipped preset with `gyro_sample = "previous"`: the simulator's reading k is the rate held
-/// over [t_k, t_{k+1}] (the paper's zero-order hold, spec §10.2), while the preset follows BROAD,
+/// over [t_k, t_{k+1}] (the paper's zero-order hold, math §10.2), while the preset follows BROAD,
 /// whose reading k is the rate over [t_{k−1}, t_k].
 fn magyq_config() -> String {
     let text = std::fs::read_to_string(common::config("magyq.toml")).expect("configs/magyq.toml");
@@ -93,7 +93,7 @@ fn static_5000_s_in_a_non_earth_field_magyq_stays_put_gyint_drifts() {
     assert!(at_1000_s > 100.0 && max_gyint > 170.0, "GyInt with the mis-set bias drifts");
 }
 
-/// A hand-wobble rotation with a gyro bias of order 0.01 rad/s (spec §12): MAGYQ, started with
+/// A hand-wobble rotation with a gyro bias of order 0.01 rad/s (math §12): MAGYQ, started with
 /// a zero bias estimate, recovers each component within 10 %.
 #[test]
 fn rotating_run_recovers_a_large_gyro_bias() {

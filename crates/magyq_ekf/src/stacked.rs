@@ -1,4 +1,4 @@
-//! `Ekf::update_stacked`: several measurement models applied as one update (spec §10.2).
+//! `Ekf::update_stacked`: several measurement models applied as one update (math §10.2).
 //!
 //! Every model measures at the same prior x̂ into its own row block of one stacked H, y and
 //! block-diagonal R; the blocks are then applied in order at that linearisation point.

@@ -1,5 +1,5 @@
 //! The EKF pipeline: one process model, optional field detectors and a list of measurement
-//! updates, run per epoch in the order of spec §10.2.
+//! updates, run per epoch in the order of math §10.2.
 
 use magyq_ekf::{Ekf, EkfError, Refusal, UpdateOutcome, UpdateReport};
 use magyq_geometry::{Frame, Quat};
@@ -80,7 +80,7 @@ pub struct EkfSpec {
     /// Measurement updates, applied in this order at every epoch.
     #[serde(default)]
     pub updates: Vec<Box<dyn MeasurementModelSpec>>,
-    /// Apply all applicable updates of an epoch as one stacked update (spec §10.2); faster,
+    /// Apply all applicable updates of an epoch as one stacked update (math §10.2); faster,
     /// equal to sequential up to relinearisation. Default false (sequential, in list order).
     #[serde(default)]
     pub stack_updates: bool,
@@ -607,7 +607,7 @@ fn sequential_updates(
     Ok(())
 }
 
-/// All applicable updates as one stacked update at the predicted state (spec §10.2).
+/// All applicable updates as one stacked update at the predicted state (math §10.2).
 fn stacked_updates(
     ekf: &mut Ekf,
     models: &mut [BoxedMeasurement],

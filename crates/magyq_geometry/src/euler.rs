@@ -1,4 +1,4 @@
-//! Aerospace ZYX Euler angles (spec §10.1).
+//! Aerospace ZYX Euler angles (math §10.1).
 
 use serde::{Deserialize, Serialize};
 
@@ -15,7 +15,7 @@ pub struct EulerZyx {
     pub yaw_rad: f64,
 }
 
-/// Euler angles of `q` by the formulas of spec §10.1.
+/// Euler angles of `q` by the formulas of math §10.1.
 ///
 /// `q` is normalised first when possible. The asin argument is clamped to [−1, 1], so gimbal
 /// lock gives finite angles (roll/yaw split is then arbitrary).

@@ -1,4 +1,4 @@
-//! Local-level navigation frames (NED, ENU) and conversions between them (spec §10.1).
+//! Local-level navigation frames (NED, ENU) and conversions between them (math §10.1).
 
 use std::fmt;
 use std::str::FromStr;
@@ -12,7 +12,7 @@ use crate::{GeometryError, Quat, quat, quat_mul};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Frame {
-    /// North-East-Down (the default, spec §10.1).
+    /// North-East-Down (the default, math §10.1).
     #[default]
     Ned,
     /// East-North-Up.

@@ -1,7 +1,7 @@
 //! Quaternion algebra of the MAGYQ paper (Renaudin & Combettes, Sensors 2014) and the rotation
 //! helpers around it.
 //!
-//! Conventions (spec §1): quaternions are `nalgebra::Vector4` **scalar first**
+//! Conventions (math §1): quaternions are `nalgebra::Vector4` **scalar first**
 //! `[q1 = w, q2 = x, q3 = y, q4 = z]` with the **Hamilton** product (i ⊗ j = k). The attitude
 //! q_b^n = q_nav_from_body maps body to nav coordinates: `x^n = q ⊗ x^b_q ⊗ q̄ = h2(q) x^b`.
 //!

@@ -1,4 +1,4 @@
-//! Paper quaternions: scalar first, Hamilton product (spec §1, Eqs 4, 6, 7).
+//! Paper quaternions: scalar first, Hamilton product (math §1, Eqs 4, 6, 7).
 
 use nalgebra::{Vector3, Vector4};
 

@@ -1,4 +1,4 @@
-//! TRIAD attitude initialisation from a static accelerometer and magnetometer (spec §10.1).
+//! TRIAD attitude initialisation from a static accelerometer and magnetometer (math §10.1).
 
 use nalgebra::{Matrix3, Vector3};
 

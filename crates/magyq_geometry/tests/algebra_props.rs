@@ -43,7 +43,7 @@ proptest! {
         let i4 = Matrix4::identity();
         prop_assert!((m_matrix(&q).transpose() * m_matrix(&q) - i4).amax() < 1e-14);
         prop_assert!((c_matrix(&q).transpose() * c_matrix(&q) - i4).amax() < 1e-14);
-        // M diag(0,1,1,1) Mᵀ = I − q qᵀ (spec §3).
+        // M diag(0,1,1,1) Mᵀ = I − q qᵀ (math §3).
         let d = Matrix4::from_diagonal(&Vector4::new(0.0, 1.0, 1.0, 1.0));
         let lhs = m_matrix(&q) * d * m_matrix(&q).transpose();
         prop_assert!((lhs - (i4 - q * q.transpose())).amax() < 1e-14);

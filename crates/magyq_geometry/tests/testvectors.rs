@@ -109,7 +109,7 @@ fn jacobians_h1_h3() {
 
 #[test]
 fn spec_section_10_3_rows() {
-    // The first rows printed in spec §10.3 (12 significant digits).
+    // The first rows printed in math §10.3 (12 significant digits).
     let q = normalize(&quat(0.9, 0.1, -0.2, 0.35)).unwrap();
     let x = Vector3::new(18.0, 3.0, -42.0);
     let close = |a: f64, b: f64| (a - b).abs() < 1e-11 * b.abs().max(1.0);

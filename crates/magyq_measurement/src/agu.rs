@@ -54,7 +54,7 @@ pub struct AguSpec {
     /// Accelerometer white-noise std σ_a (Eq 12), m/s²; R = 2σ_a² I3 · r_inflation (Eq 46).
     /// Default 0.05.
     pub sigma_m_s2: f64,
-    /// Add the gyro-quaternion noise term h3 Σ_qω h3ᵀ to R (spec §11 item 6), Σ_qω over the
+    /// Add the gyro-quaternion noise term h3 Σ_qω h3ᵀ to R (math §11 item 6), Σ_qω over the
     /// whole gap (N²·T/4, T = time since the previous reading). Default false.
     pub include_gyro_noise: bool,
     /// Gyro white-noise density N per axis, rad/s/√Hz; Σ_qω = diag(0, N_i²·Ts/4) (Eq 24).
@@ -63,7 +63,7 @@ pub struct AguSpec {
     /// Chi-square gate on the NIS (3 dof). Default none.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub chi2_gate: Option<f64>,
-    /// Factor on R (spec §11 item 6). Default 1.0, > 0.
+    /// Factor on R (math §11 item 6). Default 1.0, > 0.
     pub r_inflation: f64,
 }
 

@@ -156,7 +156,7 @@ fn euler_at(x: &[f64], offset: usize) -> EulerZyx {
     EulerZyx { roll_rad: x[offset], pitch_rad: x[offset + 1], yaw_rad: x[offset + 2] }
 }
 
-/// ∂q/∂(φ, θ, ψ) (4 × 3) of q(e) = q_z(ψ) ⊗ q_y(θ) ⊗ q_x(φ) (spec §10.1), from the half-angle
+/// ∂q/∂(φ, θ, ψ) (4 × 3) of q(e) = q_z(ψ) ⊗ q_y(θ) ⊗ q_x(φ) (math §10.1), from the half-angle
 /// products of `quat_from_euler_zyx`: each column differentiates one half angle (factor ½).
 pub fn euler_zyx_quat_jacobian(e: &EulerZyx) -> Matrix4x3<f64> {
     let (sr, cr) = (0.5 * e.roll_rad).sin_cos();
@@ -195,7 +195,7 @@ pub fn rotation_error_jacobian(q: &Quat, x: &Vector3<f64>) -> Matrix3<f64> {
 }
 
 /// Covariance of the gyro-quaternion noise term −h3(q̂_ω, x)·n_qω of the MARU/AGU innovations
-/// (spec §11 item 6): h3 Σ_qω h3ᵀ with Σ_qω = diag(0, N_i²·Ts/4) (Eq 24).
+/// (math §11 item 6): h3 Σ_qω h3ᵀ with Σ_qω = diag(0, N_i²·Ts/4) (Eq 24).
 pub fn gyro_quat_noise_cov(
     q_w: &Quat,
     x: &Vector3<f64>,
@@ -365,14 +365,14 @@ pub(crate) fn check_common(
     Ok(())
 }
 
-/// Gyro white-noise density N per axis, rad/s/√Hz: paper Table 2 ARW read as °/s/√Hz (spec §4),
+/// Gyro white-noise density N per axis, rad/s/√Hz: paper Table 2 ARW read as °/s/√Hz (math §4),
 /// the same default as the `gyro_quaternion` process model.
 pub(crate) fn default_gyro_noise() -> [f64; 3] {
     const DEG: f64 = std::f64::consts::PI / 180.0;
     [0.00413 * DEG, 0.00445 * DEG, 0.00442 * DEG]
 }
 
-/// R of MARU/AGU: (2σ² I3 + [h3 Σ_qω h3ᵀ if enabled]) · r_inflation (Eqs 42, 46; spec §11 item 6).
+/// R of MARU/AGU: (2σ² I3 + [h3 Σ_qω h3ᵀ if enabled]) · r_inflation (Eqs 42, 46; math §11 item 6).
 pub(crate) fn write_two_epoch_r(
     r: &mut MatWriter<'_>,
     two_sigma_sq: f64,

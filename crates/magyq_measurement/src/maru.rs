@@ -16,7 +16,7 @@ use crate::spec::{BoxedMeasurement, MeasurementModelSpec};
 /// MARU innovation and Jacobian from the rotation q̂_ω between two magnetometer readings (one
 /// step, or the chained rotation Q over a multi-rate gap):
 /// m̂ = h2(q̄̂_ω) y_m(t−1) (Eq 40), y = y_m(t) − m̂ (Eq 41), and
-/// H_gyro_quat_bias = −h3(q̂_ω, y_m(t−1)) (Eq 42 with m^b(t) ← y_m(t), spec §11 item 7).
+/// H_gyro_quat_bias = −h3(q̂_ω, y_m(t−1)) (Eq 42 with m^b(t) ← y_m(t), math §11 item 7).
 ///
 /// H is the exact derivative of y w.r.t. δb_qω when the true one-step rotation is
 /// q_ω = q̂_ω − δb_qω (Eq 20, δq_ω = −δb_qω), at any (also unnormalised) q̂_ω.
@@ -46,7 +46,7 @@ pub struct MaruSpec {
     /// Magnetometer white-noise std σ_m (Eq 11), µT; R = 2σ_m² I3 · r_inflation (Eq 42).
     /// Default 1.0.
     pub sigma_ut: f64,
-    /// Add the gyro-quaternion noise term h3 Σ_qω h3ᵀ to R (spec §11 item 6), Σ_qω over the
+    /// Add the gyro-quaternion noise term h3 Σ_qω h3ᵀ to R (math §11 item 6), Σ_qω over the
     /// whole gap (N²·T/4, T = time since the previous reading). Default false.
     pub include_gyro_noise: bool,
     /// Gyro white-noise density N per axis, rad/s/√Hz; Σ_qω = diag(0, N_i²·Ts/4) (Eq 24).
@@ -56,7 +56,7 @@ pub struct MaruSpec {
     /// Chi-square gate on the NIS (3 dof). Default none.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub chi2_gate: Option<f64>,
-    /// Factor on R (spec §11 item 6). Default 1.0, > 0.
+    /// Factor on R (math §11 item 6). Default 1.0, > 0.
     pub r_inflation: f64,
 }
 

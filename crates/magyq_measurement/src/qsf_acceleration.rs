@@ -51,10 +51,10 @@ pub struct QsfAccelerationSpec {
     pub sigma_m_s2: f64,
     /// Use only Earth (gravity) references ("first case", paper §6.1). Default false.
     pub only_earth_reference: bool,
-    /// Chi-square gate on the NIS (3 dof; e.g. 16.27 at 99.9 %, spec §11 item 8). Default none.
+    /// Chi-square gate on the NIS (3 dof; e.g. 16.27 at 99.9 %, math §11 item 8). Default none.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub chi2_gate: Option<f64>,
-    /// Factor on R (spec §8). Default 1.0, > 0.
+    /// Factor on R (math §8). Default 1.0, > 0.
     pub r_inflation: f64,
 }
 

@@ -10,7 +10,7 @@
 //! - MARU / AGU (Eqs 40–46): the paper's unnormalised error model δq_ω = −δb_qω, i.e. the true
 //!   one-step rotation is q_ω(b) = q_yg − b (Eq 20), and the estimate q̂_ω = q_yg − b̂_qω is taken
 //!   *unnormalised* so the FD point is exactly the point where −h3 is evaluated. (The pipeline
-//!   feeds a normalised q̂_ω; H is then the same formula evaluated there, spec §11 item 4.)
+//!   feeds a normalised q̂_ω; H is then the same formula evaluated there, math §11 item 4.)
 //! - AGU: y_a(t) is generated with (I − βTs) b_a(t−1), and δb_a is taken at epoch t−1 (Eq 46).
 //! - Multi-epoch gaps (MARU/AGU through `measure()`): the true rotation over n steps is
 //!   Π (q̂_ω,i − s_i δb_qω), the decay compounds as Π (1 − β dt_i).

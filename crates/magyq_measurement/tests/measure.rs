@@ -205,7 +205,7 @@ fn maru_writes_minus_h3_on_the_gyro_bias_columns() {
     assert_close(&c.h, &h, 1e-13, "H");
     assert_eq!(c.r, r_iso(2.0));
 
-    // optional gyro-quaternion noise term (spec §11 item 6), inflated with R
+    // optional gyro-quaternion noise term (math §11 item 6), inflated with R
     let spec = MaruSpec { include_gyro_noise: true, r_inflation: 2.0, ..MaruSpec::default() };
     let mut m = spec.build_model(&root(), &layout).unwrap();
     let c = capture(&mut m, &layout, &x, &e).unwrap();

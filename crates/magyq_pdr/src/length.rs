@@ -1,4 +1,4 @@
-//! Step length, paper Eq 47 (spec §9, the paper's §7), and its least-squares calibration.
+//! Step length, paper Eq 47 (math §9, the paper's §7), and its least-squares calibration.
 //!
 //! `s = h · (a · f_step + b) + c` with `h` the walker's height (m), `f_step` the step frequency
 //! (Hz), `a` (s), `b` (1) and `c` (m) per walker (Renaudin & Combettes 2014 §7, after their
@@ -106,7 +106,7 @@ pub struct Calibration {
 ///
 /// Rows: a distance walk gives `[h Σf, h N, N] · [a b c]ᵀ = D`, a speed walk one row
 /// `[h f_k, h, 1] · [a b c]ᵀ = v / f_k` per step. With one walker (one h) the b and c columns
-/// are collinear (spec §9, identifiability): the fit then refuses unless b or c is fixed.
+/// are collinear (math §9, identifiability): the fit then refuses unless b or c is fixed.
 pub fn calibrate(
     walks: &[CalibrationWalk],
     start: StepLengthParams,

@@ -19,7 +19,7 @@ impl Track {
         Self { north_m, east_m, distance_m: 0.0 }
     }
 
-    /// One step of `length_m` along `heading_rad` (from north towards east), math spec §9:
+    /// One step of `length_m` along `heading_rad` (from north towards east), math §9:
     /// `N += s cos ψ, E += s sin ψ`. A non-finite heading moves nothing but the distance.
     pub fn step(&mut self, length_m: f64, heading_rad: f64) {
         self.distance_m += length_m;

@@ -1,5 +1,5 @@
 //! ZYX Euler-angle kinematics (paper §2.1.1): ė = W(e) ω with e = (φ roll, θ pitch, ψ yaw),
-//! C_b^n = Rz(ψ) Ry(θ) Rx(φ) (spec §10.1) and ω the body rate ω^b_nb.
+//! C_b^n = Rz(ψ) Ry(θ) Rx(φ) (math §10.1) and ω the body rate ω^b_nb.
 //!
 //! ```text
 //!        | 1   sφ tθ   cφ tθ |

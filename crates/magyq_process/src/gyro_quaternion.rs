@@ -2,8 +2,8 @@
 //!
 //! The propagation t_{k−1} → t_k builds q_yg (Eq 19) from one gyroscope reading held over the
 //! interval: `gyro_sample = "previous"` (default) holds y_g(t_{k−1}), the zero-order hold of
-//! spec §10.2 step 6; `"current"` uses y_g(t_k), for recordings whose sample k is the mean rate
-//! over [t_{k−1}, t_k] (BROAD behaves so). F (Eq 32) and Qd (spec §6) have the same form for
+//! math §10.2 step 6; `"current"` uses y_g(t_k), for recordings whose sample k is the mean rate
+//! over [t_{k−1}, t_k] (BROAD behaves so). F (Eq 32) and Qd (math §6) have the same form for
 //! both; MARU and AGU read the increment q̂_ω that was actually propagated (Eqs 40, 44), so they
 //! follow whichever reading the propagation used.
 
@@ -40,7 +40,7 @@ pub enum InitialGyroBias {
 }
 
 /// Spec of `kind = "gyro_quaternion"`. Noise values are continuous densities; the model
-/// discretises them as σ²·Ts (spec §6, Eq 28).
+/// discretises them as σ²·Ts (math §6, Eq 28).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct GyroQuaternionSpec {
@@ -51,14 +51,14 @@ pub struct GyroQuaternionSpec {
     /// Default: Table 2 rate random walk read in degrees (0.00158, 0.00142, 0.00157 °/s/√s).
     pub gyro_bias_rw_rad_s_sqrt_s: [f64; 3],
     /// Which reading q_yg (Eq 19) is built from for [t_{k−1}, t_k]: `"previous"` (default,
-    /// y_g(t_{k−1}), spec §10.2) or `"current"` (y_g(t_k), a rate averaged over the interval).
+    /// y_g(t_{k−1}), math §10.2) or `"current"` (y_g(t_k), a rate averaged over the interval).
     pub gyro_sample: GyroSample,
     /// Accelerometer bias correlation time T_c per axis, s; β = 1/T_c (Eq 13, Table 1).
     pub accel_bias_tau_s: [f64; 3],
     /// Steady-state std σ_GM of the accelerometer bias per axis, m/s²; Q = 2βσ_GM²·Ts
     /// (Table 1 "correlated noise", mg → m/s²).
     pub accel_bias_std_m_s2: [f64; 3],
-    /// Keep b_qω[0] at zero (spec §11 item 2). Default true.
+    /// Keep b_qω[0] at zero (math §11 item 2). Default true.
     pub pin_scalar_bias: bool,
     /// Initial attitude std, rad (per axis, mapped to the quaternion as σ/2 on I − q qᵀ).
     pub initial_attitude_std_rad: f64,
@@ -137,7 +137,7 @@ impl ProcessModelSpec for GyroQuaternionSpec {
 }
 
 /// The MAGYQ process model: x = [q_b^n, b_qω, b_a] (Eq 26), propagated by Eqs 29–31 and 28,
-/// error transition F of Eq 32, and Qd of spec §6.
+/// error transition F of Eq 32, and Qd of math §6.
 #[derive(Debug, Clone)]
 pub struct GyroQuaternionModel {
     spec: GyroQuaternionSpec,
@@ -199,7 +199,7 @@ impl GyroQuaternionModel {
         f.set_diagonal_block(4, &[1.0, 1.0, 1.0, 1.0, decay[0], decay[1], decay[2]]);
     }
 
-    /// Discrete process noise Qd of spec §6 for attitude `q` and period `dt_s`, into `q_out`.
+    /// Discrete process noise Qd of math §6 for attitude `q` and period `dt_s`, into `q_out`.
     pub fn write_noise(&self, q: &Quat, dt_s: f64, q_out: &mut MatWriter<'_>) {
         let s = &self.spec;
         // Σ_qω = diag(0, σ²), σ_qω² = N²·Ts/4 (Eq 24 with σ_d² = N²/Ts)
@@ -298,7 +298,7 @@ impl ProcessModel<Epoch> for GyroQuaternionModel {
         q_out: &mut MatWriter<'_>,
     ) -> Result<(), ModelError> {
         let dt_s = checked_dt(ctx)?;
-        // y_g(t_{k−1}) (spec §10.2 step 6) or y_g(t_k), held over [t_{k−1}, t_k]
+        // y_g(t_{k−1}) (math §10.2 step 6) or y_g(t_k), held over [t_{k−1}, t_k]
         let gyro_b = self.hold.rate(ctx)?;
         let q = quat_at(x, 0);
         let b_qw = quat_at(x, 4);
@@ -308,7 +308,7 @@ impl ProcessModel<Epoch> for GyroQuaternionModel {
         let ts0 = *self.nominal_dt_s.get_or_insert(dt_s);
         let k = dt_s / ts0;
         self.bias_scale = k;
-        let q_w = normalize(&(q_yg - b_qw * k)) // Eq 30, normalised (spec §6)
+        let q_w = normalize(&(q_yg - b_qw * k)) // Eq 30, normalised (math §6)
             .map_err(|e| ModelError::new(format!("sample {}: q_yg − b_qω: {e}", ctx.index)))?;
         self.increment = Some(q_w);
         self.bias_used = b_qw;

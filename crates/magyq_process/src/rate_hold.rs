@@ -1,5 +1,5 @@
 //! The gyroscope rate a propagation t_{k−1} → t_k uses: by default the zero-order hold of the
-//! previous epoch's reading (spec §10.2 step 6, the rule of the MAGYQ model), or the reading
+//! previous epoch's reading (math §10.2 step 6, the rule of the MAGYQ model), or the reading
 //! of the epoch itself for recordings whose sample k is the rate over [t_{k−1}, t_k].
 
 use magyq_ekf::ModelError;
@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum GyroSample {
-    /// y_g(t_{k−1}): zero-order hold of the previous reading (spec §10.2).
+    /// y_g(t_{k−1}): zero-order hold of the previous reading (math §10.2).
     #[default]
     Previous,
     /// y_g(t_k): the reading is the mean rate over the interval ending at t_k.

@@ -1,6 +1,6 @@
 //! Gyroscope noise of the rate-bias process models (quaternion, rotation-error, Euler):
 //! white rate noise of density N (ARW) and a bias random walk σ_bω (paper Eqs 14–15), as
-//! continuous densities discretised with σ²·Ts (spec §6, Eq 28).
+//! continuous densities discretised with σ²·Ts (math §6, Eq 28).
 
 use magyq_sensors::StaticWindow;
 use magyq_spec::{KeyPath, SpecError, non_negative, non_negative_each, positive};
@@ -12,7 +12,7 @@ use crate::rate_hold::GyroSample;
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
 /// Default gyro white-noise density per axis, rad/s/√Hz: paper Table 2 ARW read as °/s/√Hz
-/// (spec §4), as in the `gyro_quaternion` model.
+/// (math §4), as in the `gyro_quaternion` model.
 pub const DEFAULT_GYRO_NOISE: [f64; 3] = [0.00413 * DEG, 0.00445 * DEG, 0.00442 * DEG];
 /// Default gyro bias random walk per axis, rad/s/√s: Table 2 rate random walk read in degrees.
 pub const DEFAULT_GYRO_BIAS_RW: [f64; 3] = [0.00158 * DEG, 0.00142 * DEG, 0.00157 * DEG];

@@ -38,7 +38,7 @@ pub struct RotationErrorKinematicsSpec {
     /// random walk read in degrees (0.00158, 0.00142, 0.00157 °/s/√s).
     pub gyro_bias_rw_rad_s_sqrt_s: [f64; 3],
     /// Which reading is held over [t_{k−1}, t_k]: `"previous"` (default, zero-order hold of
-    /// y_g(t_{k−1}), spec §10.2) or `"current"` (y_g(t_k), a rate averaged over the interval).
+    /// y_g(t_{k−1}), math §10.2) or `"current"` (y_g(t_k), a rate averaged over the interval).
     pub gyro_sample: GyroSample,
     /// Initial std of each component of δθ, rad. Default 2°.
     pub initial_attitude_std_rad: f64,

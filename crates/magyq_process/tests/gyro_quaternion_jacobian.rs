@@ -1,4 +1,4 @@
-//! The MAGYQ process model: F of Eq 32 against central finite differences, Qd of spec §6, and
+//! The MAGYQ process model: F of Eq 32 against central finite differences, Qd of math §6, and
 //! one propagation step against Eqs 19, 30, 31 and 28.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -33,7 +33,7 @@ fn capture(n: usize, write: impl FnOnce(&mut magyq_ekf::MatWriter<'_>)) -> DMatr
 }
 
 /// Eqs 29–31 and 28 with the unnormalised one-step rotation q_yg − b_qω, whose derivative the
-/// paper's F is (spec §11 item 4).
+/// paper's F is (math §11 item 4).
 fn propagate(x: &[f64], q_yg: &Quat, beta: &Vector3<f64>, dt: f64) -> Vec<f64> {
     let q = quat(x[0], x[1], x[2], x[3]);
     let b = quat(x[4], x[5], x[6], x[7]);
@@ -172,7 +172,7 @@ fn predict_capture(
 /// `gyro_sample = "previous"` builds q_yg (Eq 19) from y_g(t_{k−1}), `"current"` from y_g(t_k);
 /// for both the F written by `predict` is the derivative of Eqs 31 and 28 under the paper's
 /// error model q_ω = q̂_ω − δb_qω (Eq 32, at the normalised q̂_ω), and Qd the closed form of
-/// spec §6.
+/// math §6.
 #[test]
 fn both_gyro_samples_propagate_their_reading_with_eq_32_and_spec_qd() {
     use magyq_process::GyroSample;
@@ -228,7 +228,7 @@ fn both_gyro_samples_propagate_their_reading_with_eq_32_and_spec_qd() {
         let err = (&f - &fd).abs().max();
         assert!(err < 1e-9, "{which:?}: |F − FD| = {err:e}");
         let closed = capture(11, |w| m.write_noise(&q0, dt, w));
-        assert_eq!(qd, closed, "{which:?}: Qd of spec §6");
+        assert_eq!(qd, closed, "{which:?}: Qd of math §6");
         qds.push(qd);
     }
     assert_eq!(qds[0], qds[1], "Qd does not depend on which reading is held");

@@ -76,7 +76,7 @@ earth_spec!(
     /// Spec of `kind = "earth_gravity"`: every specific force y_a − b̂_a is gravity f^n
     /// (reference of Eq 36), unless its norm is off by more than `max_norm_deviation`.
     EarthGravitySpec, "earth_gravity", FieldKind::Acceleration, "m/s²", tol = 0.5,
-    tol_doc = "0.5 m/s² (≈ 5 σ of a MEMS accelerometer norm at rest, spec §7)"
+    tol_doc = "0.5 m/s² (≈ 5 σ of a MEMS accelerometer norm at rest, math §7)"
 );
 
 magyq_spec::inventory::submit!(crate::detector_part::<EarthGravitySpec>(

@@ -1,4 +1,4 @@
-//! Quasi-static field detectors on ‖y_m‖ and ‖y_a − b̂_a‖ (paper §5, Eqs 33–34; spec §7),
+//! Quasi-static field detectors on ‖y_m‖ and ‖y_a − b̂_a‖ (paper §5, Eqs 33–34; math §7),
 //! with the Earth-reference "first case" of paper §6.1.
 
 use magyq_geometry::{Frame, Quat, gravity_nav, h2};
@@ -69,10 +69,10 @@ macro_rules! field_spec {
         #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
         #[serde(deny_unknown_fields, default)]
         pub struct $name {
-            /// Length N_first of the window that opens a period (spec §7), s. Default 0.5.
+            /// Length N_first of the window that opens a period (math §7), s. Default 0.5.
             pub window_s: f64,
             #[doc = concat!("γ1 of Eq 33 (RMS deviation of the norm from ξ_ref), ", $unit,
-                ". Default ", stringify!($g1), " (≈ 2.5 σ of a MEMS sensor's norm, spec §7).")]
+                ". Default ", stringify!($g1), " (≈ 2.5 σ of a MEMS sensor's norm, math §7).")]
             pub gamma1: f64,
             #[doc = concat!("γ2 of Eq 34 (per-sample deviation of the norm from ξ_ref), ", $unit,
                 ". Default ", stringify!($g2), " (≈ 5 σ).")]
@@ -143,7 +143,7 @@ magyq_spec::inventory::submit!(crate::detector_part::<MagneticFieldSpec>(
 
 field_spec!(
     /// Spec of `kind = "acceleration_field"`: Eqs 33–34 on ‖y_a − b̂_a‖ (m/s², bias-corrected,
-    /// spec §7); the payload and reference vector is h2(q̂)(y_a − b̂_a) (Eq 36).
+    /// math §7); the payload and reference vector is h2(q̂)(y_a − b̂_a) (Eq 36).
     AccelerationFieldSpec, "acceleration_field", FieldKind::Acceleration, "m/s²",
     g1 = 0.2, g2 = 0.5, tol = 0.1
 );

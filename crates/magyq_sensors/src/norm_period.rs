@@ -56,7 +56,7 @@ struct Entry {
     payload: Vector3<f64>,
 }
 
-/// Quasi-static test on the norm ‖field‖ with the period logic of spec §7.
+/// Quasi-static test on the norm ‖field‖ with the period logic of math §7.
 ///
 /// Outside a period the samples of the last `window_s` seconds (N_first) are kept in a ring
 /// buffer, each with a 3-vector payload (the caller's nav-frame field vector). When they all

@@ -21,7 +21,7 @@ pub struct RestSpec {
     /// Largest gyroscope norm accepted at rest, rad/s. Default 0.05.
     pub max_gyro_rad_s: f64,
     /// γ1 of Eq 33 on ‖y_a‖ (RMS deviation from the window mean), m/s². Default 0.2
-    /// (≈ 2.5 σ of a MEMS accelerometer norm at rest, spec §7).
+    /// (≈ 2.5 σ of a MEMS accelerometer norm at rest, math §7).
     pub acc_gamma1_m_s2: f64,
     /// γ2 of Eq 34 on ‖y_a‖ (per-sample deviation), m/s². Default 0.5 (≈ 5 σ).
     pub acc_gamma2_m_s2: f64,

@@ -33,7 +33,7 @@ pub struct StudyParams {
 }
 
 impl StudyParams {
-    /// Paper Table 2 in the degree reading (spec §4), 100 000 samples at 100 Hz.
+    /// Paper Table 2 in the degree reading (math §4), 100 000 samples at 100 Hz.
     pub fn table2_degree_reading(seed: u64) -> Self {
         let d = std::f64::consts::PI / 180.0;
         Self {

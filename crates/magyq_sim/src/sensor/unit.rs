@@ -9,7 +9,7 @@ pub enum Unit {
     /// rad/s (gyroscope, SI).
     #[serde(rename = "rad/s")]
     RadPerS,
-    /// °/s (gyroscope). Table 2 of the paper is read in this unit (spec §4).
+    /// °/s (gyroscope). Table 2 of the paper is read in this unit (math §4).
     #[serde(rename = "deg/s")]
     DegPerS,
     /// m/s² (accelerometer, SI).
