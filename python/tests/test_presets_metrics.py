@@ -1,5 +1,7 @@
 """The embedded presets are the repository's configs; the metric functions; read() of MCAP."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -21,8 +23,8 @@ def test_presets_are_every_config_file_with_its_current_text():
 
 def test_preset_order_is_the_shipped_list():
     text = (REPO / "crates" / "magyq_eval" / "src" / "shipped.rs").read_text()
-    shipped = [line.split('"')[1] for line in text.splitlines()
-               if line.strip().startswith('("configs/') or line.strip().startswith('"configs/')]
+    # the path of each (path, text) entry: `("configs/…"`, `&[("configs/…"` or a wrapped `"configs/…",`
+    shipped = re.findall(r'^\s*(?:&\[)?\(?"(configs/[^"]+\.toml)",', text, flags=re.M)
     stems = [s[len("configs/"):-len(".toml")] for s in shipped]
     assert magyq.presets() == stems
 
