@@ -1,13 +1,17 @@
 """Per-sample overhead of the batch call over the Rust filter's own time, with VQF beside it.
 
-    python3 python/bench/bench_batch.py [--preset mekf_robust] [--trial PATH] [--repeat 5]
+    python3 python/bench/bench_batch.py [--preset mekf_robust] [--trial PATH] [--repeat 7]
 
-`Filter.run` times the filter's steps itself (`Result.filter_ns`, as `magyq run` reports
-them); the overhead is what the call adds around them: converting the arrays, building the
-filter from its config, the per-step clock reads, allocating and filling the output arrays.
-VQF 2.1.2's `updateBatch` (PyPI `vqf`, if installed) runs on the same arrays in the same
-process for reference. Build the wheel with the release profile (`pip install ./python`) for
-meaningful numbers. Prints one line per measurement and a JSON summary.
+The Rust filter time is `Result.filter_ns` of a timed run: the time inside the filter's steps,
+as `magyq run` reports it. The call's cost is the wall time of `Filter.run` around it with
+`timing=False` (no clock reads per sample), so the overhead is what the call adds: converting
+the arrays, building the filter from its config, collecting the estimates and diagnostics,
+handing them to numpy. Measured with all diagnostics (the default) and with none. The runs
+alternate (timed, untimed, no diagnostics) so that a load change hits all three alike; each
+figure is the minimum over `--repeat` rounds. VQF 2.1.2's `updateBatch` (PyPI `vqf`, if
+installed) runs on the same arrays in the same process for reference. Build the wheel with the
+release profile (`pip install ./python`) for meaningful numbers. Prints one line per
+measurement and a JSON summary.
 """
 
 import argparse
@@ -27,29 +31,38 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--preset", default="mekf_robust")
     ap.add_argument("--trial", type=Path, default=DEFAULT_TRIAL)
-    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--repeat", type=int, default=7)
     args = ap.parse_args()
 
     rec = magyq.read(args.trial)
     n = len(rec)
     f = magyq.Filter(args.preset)
-    runs = []
+    inside, wall, wall_bare = [], [], []
     for _ in range(args.repeat):
+        inside.append(f.run(rec.t_s, rec.gyr, rec.acc, rec.mag).filter_ns)
         t0 = time.perf_counter_ns()
-        res = f.run(rec.t_s, rec.gyr, rec.acc, rec.mag)
-        wall = time.perf_counter_ns() - t0
-        runs.append((wall, res.filter_ns))
-    wall, inside = min(runs, key=lambda r: r[0])
+        f.run(rec.t_s, rec.gyr, rec.acc, rec.mag, timing=False)
+        wall.append(time.perf_counter_ns() - t0)
+        t0 = time.perf_counter_ns()
+        f.run(rec.t_s, rec.gyr, rec.acc, rec.mag, timing=False, diagnostics=False)
+        wall_bare.append(time.perf_counter_ns() - t0)
+    inside, wall, wall_bare = min(inside), min(wall), min(wall_bare)
     overhead = (wall - inside) / inside
-    print(f"{args.preset}: {n} samples, call {wall / n:.0f} ns/sample, filter {inside / n:.0f} "
-          f"ns/sample, overhead {100 * overhead:.1f} %")
+    overhead_bare = (wall_bare - inside) / inside
+    d = len(f.diagnostic_names)
+    print(f"{args.preset}: {n} samples; filter {inside / n:.0f} ns/sample; call with {d} "
+          f"diagnostics {wall / n:.0f} ns/sample (overhead {100 * overhead:.1f} %); without "
+          f"{wall_bare / n:.0f} ns/sample ({100 * overhead_bare:.1f} %)")
     summary = {
         "preset": args.preset,
         "trial": args.trial.name,
         "samples": n,
-        "call_ns_per_sample": wall / n,
+        "diagnostics": d,
         "filter_ns_per_sample": inside / n,
+        "call_ns_per_sample": wall / n,
         "overhead_fraction": overhead,
+        "call_no_diagnostics_ns_per_sample": wall_bare / n,
+        "overhead_no_diagnostics_fraction": overhead_bare,
     }
     try:
         from vqf import VQF

@@ -1,7 +1,7 @@
 """Type stubs of the magyq package (the native module magyq._magyq)."""
 
 from os import PathLike
-from typing import Any, Dict, List, Optional, Union
+from typing import Any, Dict, List, Optional, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -65,8 +65,8 @@ class Result:
     score: Optional[Dict[str, float]]
     """BROAD metric against ``truth`` (``total_rmse_deg``, ``heading_rmse_deg``,
     ``inclination_rmse_deg``, ``n_scored``, ...), or None without truth."""
-    filter_ns: int
-    """Wall time spent inside the filter's steps, ns."""
+    filter_ns: Optional[int]
+    """Wall time spent inside the filter's steps, ns (None after ``run(timing=False)``)."""
     samples: int
     """Samples processed (N)."""
     @property
@@ -109,6 +109,8 @@ class Filter:
         truth_frame: Optional[str] = None,
         scored: Optional[ArrayLike] = None,
         t_ns: Optional[ArrayLike] = None,
+        timing: bool = True,
+        diagnostics: Union[bool, Sequence[str], None] = None,
     ) -> Result:
         """Runs the filter, from its config, over whole arrays.
 
@@ -118,6 +120,12 @@ class Filter:
         A row with a non-finite value means "sensor absent at this sample", as in the CLI.
         ``truth`` (N, 4) q_nav_from_body in ``truth_frame`` (required with it) and ``scored``
         (N,) bool (default all) give :attr:`Result.score` with the BROAD metric.
+
+        ``timing=False`` skips the two clock reads per sample behind :attr:`Result.filter_ns`
+        (then None). ``diagnostics`` chooses the columns of :attr:`Result.diagnostics`: True or
+        None (all), False (none: the fastest call), or a list of names from
+        :attr:`diagnostic_names` (an unknown name raises ValueError). The columns are rows of
+        one (d, N) array: contiguous views, no copies.
 
         The GIL is released while the filter runs: threads scale over recordings. Each call
         starts from the config, so one Filter may serve several threads at once.

@@ -123,3 +123,35 @@ def test_never_initialised_is_reported_not_raised(arrays):
     res = magyq.Filter("magyq").run(t[:50], g[:50], a[:50], m[:50])
     assert not res.initialised.any() and res.initialised_at is None
     assert res.why_not_initialised
+
+
+def test_untimed_run_and_chosen_diagnostics_change_nothing_else(arrays, base):
+    f = magyq.Filter("mekf_robust")
+    untimed = f.run(*arrays, timing=False)
+    assert untimed.filter_ns is None and np.isnan(untimed.ns_per_sample)
+    assert base.filter_ns is not None and base.filter_ns > 0
+    assert same_bits(untimed.quat, base.quat)
+    assert list(untimed.diagnostics) == f.diagnostic_names == list(base.diagnostics)
+    for k in base.diagnostics:
+        assert same_bits(untimed.diagnostics[k], base.diagnostics[k]), k
+        col = untimed.diagnostics[k]
+        assert col.shape == (N,) and col.dtype == np.float64 and col.flags.c_contiguous, k
+
+    names = [f.diagnostic_names[-1], f.diagnostic_names[0]]
+    some = f.run(*arrays, diagnostics=names)
+    assert list(some.diagnostics) == names
+    for k in names:
+        assert same_bits(some.diagnostics[k], base.diagnostics[k]), k
+    assert same_bits(some.quat, base.quat)
+
+    none = f.run(*arrays, diagnostics=False)
+    assert none.diagnostics == {} and same_bits(none.quat, base.quat)
+    assert list(f.run(*arrays, diagnostics=True).diagnostics) == f.diagnostic_names
+
+
+def test_unknown_diagnostic_names_are_refused_before_the_run(arrays):
+    f = magyq.Filter("mekf_robust")
+    with pytest.raises(ValueError, match='no column "x.nope"; this filter has .*upd.1.heading_magnetic.status'):
+        f.run(*arrays, diagnostics=["x.nope"])
+    with pytest.raises(TypeError, match="not one string"):
+        f.run(*arrays, diagnostics="x.attitude[0]")

@@ -27,7 +27,7 @@ pub use atomic::write_atomic;
 pub use broad_metric::{BroadMeans, BroadMetric, BroadScore, ErrorAngles, error_angles};
 pub use error::EvalError;
 pub use recording::{Recording, RecordingSource, collect_recordings};
-pub use run::{RunError, RunReport, run_filter};
+pub use run::{RunError, RunReport, StepTiming, run_filter, run_filter_timed};
 pub use tyrex_metric::{TyrexMeans, TyrexMetric, TyrexScore};
 
 /// A filter config file whose `[input]` table is read as [`magyq_io::InputSpec`] (validated at

@@ -157,6 +157,18 @@ pub(crate) fn out1_i64(py: Python<'_>, v: Vec<i64>) -> Py<PyAny> {
     Array1::from(v).into_pyarray(py).into_any().unbind()
 }
 
+/// A (D, N) float64 array owning `v` (row-major, D rows of N values), without a copy.
+pub(crate) fn out2_rows<'py>(
+    py: Python<'py>,
+    d: usize,
+    n: usize,
+    v: Vec<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let a = Array2::from_shape_vec((d, n), v)
+        .map_err(|e| PyValueError::new_err(format!("internal: {e}")))?;
+    Ok(a.into_pyarray(py).into_any())
+}
+
 /// A (N, K) float64 array from rows.
 pub(crate) fn out2<const K: usize>(py: Python<'_>, rows: Vec<[f64; K]>) -> PyResult<Py<PyAny>> {
     let n = rows.len();

@@ -4,7 +4,7 @@
 use std::panic::AssertUnwindSafe;
 use std::sync::Mutex;
 
-use magyq_eval::{RunError, RunReport, run_filter};
+use magyq_eval::{RunError, RunReport, StepTiming, run_filter_timed};
 use magyq_filters::{Filter, FilterState, StateError, unmet_needs};
 use magyq_geometry::{Frame, Quat};
 use magyq_io::{Record, Truth};
@@ -43,6 +43,15 @@ struct Inputs {
     acc: Vec<[f64; 3]>,
     mag: Option<Vec<[f64; 3]>>,
     truth: Option<(Vec<[f64; 4]>, Frame, Vec<bool>)>,
+    /// What to collect and measure.
+    options: RunOptions,
+}
+
+/// The choices of one `run()` call beyond its arrays.
+struct RunOptions {
+    timing: StepTiming,
+    /// Indices into the filter's diagnostic names of the columns to return, in order.
+    diagnostics: Vec<usize>,
 }
 
 /// What a run produced, before it becomes Python objects.
@@ -50,8 +59,9 @@ struct Output {
     t_ns: Vec<i64>,
     quat: Vec<[f64; 4]>,
     initialised: Vec<bool>,
-    /// One column of N values per diagnostic name.
-    diagnostics: Vec<Vec<f64>>,
+    /// The chosen diagnostics, column after column (d × N, row-major: one contiguous row of N
+    /// values per name), written in place as the samples come.
+    diagnostics: Vec<f64>,
     report: RunReport,
     why_not_initialised: Option<String>,
 }
@@ -87,7 +97,7 @@ impl PyFilter {
             return Err(Stop::Run(msg, None));
         }
         let n = inputs.t_ns.len();
-        let d = self.diagnostic_names.len();
+        let chosen = &inputs.options.diagnostics;
         let records = (0..n).map(|i| {
             let sample = ImuSample {
                 t_ns: inputs.t_ns[i],
@@ -110,9 +120,11 @@ impl PyFilter {
         });
         let mut quat = Vec::with_capacity(n);
         let mut initialised = Vec::with_capacity(n);
-        // column by column as they are written: no transposition of an N × d block afterwards
-        let mut diagnostics: Vec<Vec<f64>> = (0..d).map(|_| Vec::with_capacity(n)).collect();
-        let report = run_filter(filter.as_mut(), records, |_, est, diag| {
+        // one row of N per chosen name, written in place: no transposition afterwards
+        // zeroed lazily by the allocator; every slot is written once a run succeeds
+        let mut diagnostics = vec![0.0; chosen.len() * n];
+        let mut row = 0usize;
+        let sink = |_: &Record, est: &magyq_filters::Estimate, diag: &[f64]| {
             match est.q_nav_from_body {
                 Some(q) => {
                     quat.push([q[0], q[1], q[2], q[3]]);
@@ -123,12 +135,16 @@ impl PyFilter {
                     initialised.push(false);
                 }
             }
-            for (col, v) in diagnostics.iter_mut().zip(diag) {
-                col.push(*v);
+            for (k, &j) in chosen.iter().enumerate() {
+                if let (Some(v), Some(slot)) = (diag.get(j), diagnostics.get_mut(k * n + row)) {
+                    *slot = *v;
+                }
             }
+            row += 1;
             Ok(())
-        })
-        .map_err(|e| {
+        };
+        let report = run_filter_timed(filter.as_mut(), records, sink, inputs.options.timing)
+            .map_err(|e| {
             let index = match &e {
                 RunError::Filter { index, .. } => Some(*index),
                 _ => None,
@@ -145,11 +161,14 @@ impl PyFilter {
         })
     }
 
-    fn result(&self, py: Python<'_>, out: Output) -> PyResult<RunResult> {
+    fn result(&self, py: Python<'_>, out: Output, chosen: &[usize]) -> PyResult<RunResult> {
         let n = out.t_ns.len();
         let diagnostics = PyDict::new(py);
-        for (name, col) in self.diagnostic_names.iter().zip(out.diagnostics) {
-            diagnostics.set_item(name, arrays::out1(py, col))?;
+        let d = chosen.len();
+        let block = arrays::out2_rows(py, d, n, out.diagnostics)?;
+        for (k, &j) in chosen.iter().enumerate() {
+            // row k of the (d, N) block: a contiguous view, no copy
+            diagnostics.set_item(&self.diagnostic_names[j], block.get_item(k)?)?;
         }
         let counters = PyDict::new(py);
         for (name, count) in &out.report.summary.counters {
@@ -181,7 +200,7 @@ impl PyFilter {
             diagnostics: diagnostics.into_any().unbind(),
             counters: counters.into_any().unbind(),
             score,
-            filter_ns: out.report.filter_ns as u64,
+            filter_ns: out.report.timed.then_some(out.report.filter_ns as u64),
             samples: n,
         })
     }
@@ -251,7 +270,11 @@ impl PyFilter {
     /// `truth` (N, 4) q_nav_from_body in `truth_frame` ("ned"/"enu", required with truth), with
     /// `scored` (N,) the samples the BROAD metric counts (default: all), gives `Result.score`.
     /// The GIL is released while the filter runs.
-    #[pyo3(signature = (t_s, gyr, acc, mag=None, *, truth=None, truth_frame=None, scored=None, t_ns=None))]
+    ///
+    /// `timing=False` skips the two clock reads per sample that measure `Result.filter_ns`
+    /// (then None). `diagnostics` chooses the columns of `Result.diagnostics`: True (all),
+    /// False (none: the fastest call), or a list of names from `diagnostic_names`.
+    #[pyo3(signature = (t_s, gyr, acc, mag=None, *, truth=None, truth_frame=None, scored=None, t_ns=None, timing=true, diagnostics=None))]
     #[allow(clippy::too_many_arguments)]
     fn run(
         &self,
@@ -264,7 +287,10 @@ impl PyFilter {
         truth_frame: Option<&str>,
         scored: Option<&Bound<'_, PyAny>>,
         t_ns: Option<&Bound<'_, PyAny>>,
+        timing: bool,
+        diagnostics: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<RunResult> {
+        let chosen = self.chosen_diagnostics(diagnostics)?;
         let t_ns = arrays::stamps(t_s, t_ns)?;
         let n = t_ns.len();
         let gyr = arrays::rows::<3>(gyr, "gyr", n)?;
@@ -288,11 +314,13 @@ impl PyFilter {
             }
             _ => None,
         };
-        let inputs = Inputs { t_ns, gyr, acc, mag, truth };
+        let timing = if timing { StepTiming::PerStep } else { StepTiming::Off };
+        let options = RunOptions { timing, diagnostics: chosen.clone() };
+        let inputs = Inputs { t_ns, gyr, acc, mag, truth, options };
         let outcome =
             py.detach(|| std::panic::catch_unwind(AssertUnwindSafe(|| self.run_core(inputs))));
         match outcome {
-            Ok(Ok(out)) => self.result(py, out),
+            Ok(Ok(out)) => self.result(py, out, &chosen),
             Ok(Err(Stop::Build(e))) => Err(config_error(
                 py,
                 &magyq_filters::ConfigError::spec(&self.loaded.source, &self.loaded.text, e),
@@ -471,9 +499,9 @@ pub(crate) struct RunResult {
     /// BROAD metric against `truth` (total/heading/inclination RMSE, counts), or None.
     #[pyo3(get)]
     score: Option<Py<PyAny>>,
-    /// Wall time inside the filter's steps, ns.
+    /// Wall time inside the filter's steps, ns (None for a run with `timing=False`).
     #[pyo3(get)]
-    filter_ns: u64,
+    filter_ns: Option<u64>,
     /// Samples processed.
     #[pyo3(get)]
     samples: usize,
@@ -481,10 +509,13 @@ pub(crate) struct RunResult {
 
 #[pymethods]
 impl RunResult {
-    /// Mean time per sample inside the filter, ns.
+    /// Mean time per sample inside the filter, ns (NaN when not timed or empty).
     #[getter]
     fn ns_per_sample(&self) -> f64 {
-        if self.samples == 0 { f64::NAN } else { self.filter_ns as f64 / self.samples as f64 }
+        match self.filter_ns {
+            Some(ns) if self.samples > 0 => ns as f64 / self.samples as f64,
+            _ => f64::NAN,
+        }
     }
 
     fn __len__(&self) -> usize {
@@ -503,6 +534,34 @@ impl RunResult {
 }
 
 impl PyFilter {
+    /// The indices of the diagnostics `run(diagnostics=…)` asks for: None or True → all,
+    /// False → none, a sequence of names → those, in that order (an unknown name is a
+    /// ValueError listing the known ones).
+    fn chosen_diagnostics(&self, arg: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<usize>> {
+        let all = || (0..self.diagnostic_names.len()).collect();
+        let Some(arg) = arg.filter(|a| !a.is_none()) else { return Ok(all()) };
+        if let Ok(flag) = arg.cast::<pyo3::types::PyBool>() {
+            return Ok(if flag.is_true() { all() } else { Vec::new() });
+        }
+        if arg.is_instance_of::<pyo3::types::PyString>() {
+            return Err(pyo3::exceptions::PyTypeError::new_err(
+                "diagnostics: True, False or a list of names, not one string",
+            ));
+        }
+        let mut out = Vec::new();
+        for item in arg.try_iter()? {
+            let name: String = item?.extract()?;
+            let j = self.diagnostic_names.iter().position(|n| *n == name).ok_or_else(|| {
+                PyValueError::new_err(format!(
+                    "diagnostics: no column {name:?}; this filter has {}",
+                    self.diagnostic_names.join(", ")
+                ))
+            })?;
+            out.push(j);
+        }
+        Ok(out)
+    }
+
     /// A `magyq.ConfigError` for a state that does not fit this filter's config.
     fn state_error(&self, py: Python<'_>, e: &StateError) -> PyErr {
         let err = crate::errors::ConfigError::new_err(format!("{}: {e}", self.loaded.source));
