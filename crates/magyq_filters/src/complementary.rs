@@ -1,4 +1,5 @@
-//! What the Madgwick and Mahony filters share: their earth frame, their start, their input policy.
+//! What the Madgwick and Mahony filters share: their earth frame, their start, their input policy,
+//! and the shell that runs them ([`Complementary`]) around their correction.
 //!
 //! Both filters are written, as in their papers and reference implementations, in an earth frame
 //! **E = north-west-up** (x toward magnetic north, z up; the accelerometer at rest reads +g·z).
@@ -17,6 +18,11 @@ use serde::{Deserialize, Serialize};
 use crate::FilterError;
 use crate::state::{FilterState, PartsReader};
 use magyq_state::{PartState, StateError};
+
+mod shell;
+
+pub(crate) use shell::ShellSpec;
+pub use shell::{Complementary, Correction, NoMemory};
 
 /// How the filter obtains its first attitude.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -230,7 +236,7 @@ impl Starter {
 
 /// The readings one update uses, after the input policy.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct UpdateInputs {
+pub struct UpdateInputs {
     /// Angular rate, rad/s (held from the last sample when missing).
     pub gyro_b: Vector3<f64>,
     /// Unit specific force, when usable.

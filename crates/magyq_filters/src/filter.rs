@@ -4,6 +4,7 @@ use magyq_geometry::{Frame, Quat};
 use magyq_sensors::{ImuSample, SensorNeed, SensorSet};
 use magyq_state::StateError;
 
+use crate::diagnostics::Diagnostics;
 use crate::state::FilterState;
 
 /// The estimate after one sample.
@@ -104,10 +105,17 @@ pub trait Filter: Send {
     fn frame(&self) -> Frame;
     /// Processes the next sample (strictly increasing time) and returns the estimate after it.
     fn step(&mut self, sample: &ImuSample) -> Result<Estimate, FilterError>;
+    /// The per-sample diagnostics: the schema of names fixed at build time and the values
+    /// after the last step.
+    fn named_diagnostics(&self) -> &Diagnostics;
     /// Names of the per-sample diagnostics, fixed at build time.
-    fn diagnostic_names(&self) -> &[String];
+    fn diagnostic_names(&self) -> &[String] {
+        self.named_diagnostics().names()
+    }
     /// Diagnostics after the last step, one value per name (NaN where not defined).
-    fn diagnostics(&self) -> &[f64];
+    fn diagnostics(&self) -> &[f64] {
+        self.named_diagnostics().values()
+    }
     /// Counters of the run so far.
     fn summary(&self) -> RunSummary;
     /// The sensors this filter cannot run without, each with what it is used for.

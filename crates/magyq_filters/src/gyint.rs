@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::clock::{SampleClock, SanitizeCounts};
 use crate::config::{BuildContext, FilterSpec};
+use crate::diagnostics::{Diagnostics, DiagnosticsBuilder, Slot};
 use crate::init::{initial_attitude, static_triad_needs};
 use crate::state::{FilterState, config_fingerprint, restore_or_roll_back};
 use crate::{Estimate, Filter, FilterError, RunSummary};
@@ -44,6 +45,8 @@ magyq_spec::inventory::submit!(crate::filter_part::<GyIntSpec>(
 impl FilterSpec for GyIntSpec {
     fn build(&self, ctx: &BuildContext, path: &KeyPath) -> Result<Box<dyn Filter>, SpecError> {
         finite_each(path, "gyro_bias_rad_s", &self.gyro_bias_rad_s)?;
+        let mut b = DiagnosticsBuilder::new();
+        let initialised_slot = b.slot("initialised", 0.0);
         Ok(Box::new(GyInt {
             name: ctx.name.clone(),
             frame: ctx.frame,
@@ -56,8 +59,8 @@ impl FilterSpec for GyIntSpec {
             initialised_at: None,
             last_gyro_b: None,
             gyro_held: 0,
-            diag_names: vec!["initialised".to_owned()],
-            diag: vec![0.0],
+            initialised_slot,
+            diag: b.build(),
             config: config_fingerprint("gyint", ctx.frame, self),
         }))
     }
@@ -77,8 +80,8 @@ pub struct GyInt {
     initialised_at: Option<u64>,
     last_gyro_b: Option<Vector3<f64>>,
     gyro_held: u64,
-    diag_names: Vec<String>,
-    diag: Vec<f64>,
+    initialised_slot: Slot,
+    diag: Diagnostics,
     /// Fingerprint of the config, checked when a state is restored.
     config: String,
 }
@@ -110,7 +113,7 @@ impl GyInt {
             initialised_at: self.initialised_at,
             last_gyro_b: self.last_gyro_b,
             gyro_held: self.gyro_held,
-            diag: self.diag.clone(),
+            diag: self.diag.values().to_vec(),
         };
         s.put("filter", Some(PartState::new("gyint", 1, &m)?));
         Ok(s)
@@ -119,9 +122,7 @@ impl GyInt {
     fn restore_parts(&mut self, s: &FilterState) -> Result<(), StateError> {
         let mut parts = s.reader();
         let m: GyIntMemory = magyq_state::load("filter", parts.take("filter"), "gyint", 1)?;
-        if m.diag.len() != self.diag.len() {
-            return Err(StateError::invalid("filter", "diagnostics of another length"));
-        }
+        self.diag.restore("filter", &m.diag)?;
         self.init.restore_part_state("init", parts.take("init"))?;
         parts.finish()?;
         self.bias_b = m.bias_b;
@@ -131,7 +132,6 @@ impl GyInt {
         self.initialised_at = m.initialised_at;
         self.last_gyro_b = m.last_gyro_b;
         self.gyro_held = m.gyro_held;
-        self.diag = m.diag;
         Ok(())
     }
 
@@ -183,15 +183,11 @@ impl Filter for GyInt {
                 self.q = Some(next);
             }
         }
-        self.diag[0] = if self.q.is_some() { 1.0 } else { 0.0 };
+        self.diag.set_flag(self.initialised_slot, self.q.is_some());
         Ok(Estimate { t_ns: sample.t_ns, q_nav_from_body: self.q })
     }
 
-    fn diagnostic_names(&self) -> &[String] {
-        &self.diag_names
-    }
-
-    fn diagnostics(&self) -> &[f64] {
+    fn named_diagnostics(&self) -> &Diagnostics {
         &self.diag
     }
 

@@ -5,6 +5,7 @@ pub mod clock;
 pub mod complementary;
 pub mod config;
 mod config_locate;
+pub mod diagnostics;
 pub mod filter;
 pub mod gyint;
 pub mod init;
@@ -19,6 +20,7 @@ pub mod state;
 pub mod time_gaps;
 
 pub use config::{BuildContext, ConfigError, FilterConfig, FilterFile, FilterSpec};
+pub use diagnostics::{Diagnostics, DiagnosticsBuilder, DiagnosticsSchema, Slot, Slots};
 pub use filter::{Estimate, Filter, FilterError, RunSummary, unmet_needs};
 pub use gyint::{GyInt, GyIntSpec};
 pub use madgwick::{Madgwick, MadgwickSpec};

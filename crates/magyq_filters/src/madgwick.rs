@@ -24,23 +24,19 @@
 //! reproduces the code — with it the published BROAD Madgwick numbers are matched to < 0.001° per
 //! trial; the default follows the report's math (differences up to 3.6° per trial on BROAD).
 
-use magyq_geometry::{Frame, Quat, normalize, quat_mul};
-use magyq_sensors::{ImuSample, InitSpec, SensorNeed};
+use magyq_geometry::Quat;
+use magyq_sensors::InitSpec;
 use magyq_spec::{KeyPath, SpecError};
 use nalgebra::{Matrix3x4, Vector3, Vector4};
 use serde::{Deserialize, Serialize};
 
-use crate::clock::SampleClock;
 use crate::complementary::{
-    InitMode, InputPolicy, Starter, UpdateInputs, earth_field_reference, gain, q_nav_from_e,
-    rate_of,
+    Complementary, Correction, InitMode, NoMemory, ShellSpec, UpdateInputs,
+    earth_field_reference, gain, rate_of,
 };
 use crate::config::{BuildContext, FilterSpec};
-use crate::state::{FilterState, config_fingerprint, restore_or_roll_back};
-use crate::{Estimate, Filter, FilterError, RunSummary};
-use magyq_state::StateError;
-
-mod memory;
+use crate::diagnostics::{Diagnostics, Slot};
+use crate::Filter;
 
 /// Spec of `kind = "madgwick"`.
 ///
@@ -98,77 +94,68 @@ impl FilterSpec for MadgwickSpec {
 /// normalising it would turn the noise into a full-size step of β in a random direction.
 const MIN_GRADIENT_NORM: f64 = 1e-12;
 
-/// Names of the per-sample diagnostics.
-const DIAGNOSTICS: [&str; 4] =
-    ["initialised", "magnetometer_used", "gradient_norm", "field_dip_rad"];
-
-/// The Madgwick filter (see the module documentation).
+/// Madgwick's correction: one normalised gradient-descent step of size β (report §3.3).
 #[derive(Debug, Clone)]
-pub struct Madgwick {
-    name: String,
-    frame: Frame,
-    q_nav_from_e: Quat,
+pub struct GradientStep {
     beta: f64,
     field_scale: f64,
-    starter: Starter,
-    policy: InputPolicy,
-    clock: SampleClock,
-    q_e: Option<Quat>,
-    initialised_at: Option<u64>,
-    diag_names: Vec<String>,
-    diag: Vec<f64>,
-    /// Fingerprint of the config, checked when a state is restored.
-    config: String,
+    gradient_norm: Slot,
+    field_dip: Slot,
 }
+
+/// The Madgwick filter (see the module documentation): the complementary shell around
+/// [`GradientStep`].
+pub type Madgwick = Complementary<GradientStep>;
 
 impl Madgwick {
     /// Validates `spec` (errors name keys under `path`) and builds the filter.
     pub fn new(spec: &MadgwickSpec, ctx: &BuildContext, path: &KeyPath) -> Result<Self, SpecError> {
         let beta = gain(path, "beta", spec.beta)?;
-        Ok(Self {
-            name: ctx.name.clone(),
-            frame: ctx.frame,
-            q_nav_from_e: q_nav_from_e(ctx.frame),
+        let field_scale = if spec.reference_code_mag_bug { 0.5 } else { 1.0 };
+        let shell = ShellSpec {
+            init: spec.init,
+            static_window: &spec.static_window,
+            use_magnetometer: spec.use_magnetometer,
+        };
+        Complementary::build(ctx, path, shell, spec, |b| GradientStep {
             beta,
-            field_scale: if spec.reference_code_mag_bug { 0.5 } else { 1.0 },
-            starter: Starter::build(spec.init, &spec.static_window, spec.use_magnetometer, path)?,
-            policy: InputPolicy::new(spec.use_magnetometer),
-            clock: SampleClock::default(),
-            q_e: None,
-            initialised_at: None,
-            diag_names: DIAGNOSTICS.iter().map(|s| (*s).to_owned()).collect(),
-            diag: vec![0.0, 0.0, f64::NAN, f64::NAN],
-            config: config_fingerprint("madgwick", ctx.frame, spec),
+            field_scale,
+            gradient_norm: b.slot("gradient_norm", f64::NAN),
+            field_dip: b.slot("field_dip_rad", f64::NAN),
         })
     }
+}
 
-    /// The state q_e_from_body (E = north-west-up), once started.
-    pub fn q_e_from_body(&self) -> Option<Quat> {
-        self.q_e
-    }
+impl Correction for GradientStep {
+    const KIND: &'static str = "madgwick";
+    type Memory = NoMemory;
 
-    /// One filter step from `q` with the given inputs over `dt_s` (report §3.3).
-    fn update(&mut self, q: &Quat, u: &UpdateInputs, dt_s: f64) -> Quat {
+    /// q + q̇ Δt with q̇ = q̇_ω − β ∇f / ‖∇f‖ (report §3.3).
+    fn step(&mut self, q: &Quat, u: &UpdateInputs, dt_s: f64, diag: &mut Diagnostics) -> Quat {
         let mut q_dot = rate_of(q, &u.gyro_b);
-        self.diag[1] = 0.0;
-        self.diag[2] = f64::NAN;
-        self.diag[3] = f64::NAN;
+        diag.set(self.gradient_norm, f64::NAN);
+        diag.set(self.field_dip, f64::NAN);
         if let Some(a) = u.acc_unit_b {
             let mut grad = gravity_gradient(q, &a);
             if let Some(m) = u.mag_unit_b {
                 let (bx, bz) = earth_field_reference(q, &m);
                 grad += field_gradient(q, bx * self.field_scale, bz * self.field_scale, &m);
-                self.diag[1] = 1.0;
-                self.diag[3] = (-bz).atan2(bx);
+                diag.set(self.field_dip, (-bz).atan2(bx));
             }
             let n = grad.norm();
-            self.diag[2] = n;
+            diag.set(self.gradient_norm, n);
             if n.is_finite() && n > MIN_GRADIENT_NORM {
                 q_dot -= grad * (self.beta / n);
             }
         }
         q + q_dot * dt_s
     }
+
+    fn memory(&self) -> NoMemory {
+        NoMemory {}
+    }
+
+    fn restore(&mut self, _: NoMemory) {}
 }
 
 /// ∇ of ½‖f_g‖² = J_gᵀ f_g for g = (0, 0, 1) (report §3.2, q = (q1, q2, q3, q4) = (w, x, y, z)):
@@ -214,84 +201,11 @@ pub fn field_gradient(q: &Quat, bx: f64, bz: f64, mag_unit_b: &Vector3<f64>) -> 
     j.transpose() * f
 }
 
-impl Filter for Madgwick {
-    fn name(&self) -> &str {
-        &self.name
-    }
-
-    fn frame(&self) -> Frame {
-        self.frame
-    }
-
-    fn step(&mut self, raw: &ImuSample) -> Result<Estimate, FilterError> {
-        let sample = self.policy.sanitize(raw);
-        let (index, dt_s, _) = self.clock.advance(&sample)?;
-        let next = match self.q_e {
-            None => {
-                self.policy.remember_gyro(&sample);
-                let started = self.starter.push(index, &sample)?;
-                if started.is_some() {
-                    self.initialised_at = Some(index);
-                }
-                started
-            }
-            Some(q) => {
-                let inputs = self.policy.inputs(&sample);
-                let q_new = self.update(&q, &inputs, dt_s);
-                Some(normalize(&q_new).map_err(|e| FilterError::Numerical {
-                    index,
-                    reason: format!("madgwick: {e}"),
-                })?)
-            }
-        };
-        self.q_e = next;
-        self.diag[0] = if next.is_some() { 1.0 } else { 0.0 };
-        Ok(Estimate {
-            t_ns: sample.t_ns,
-            q_nav_from_body: next.map(|q| quat_mul(&self.q_nav_from_e, &q)),
-        })
-    }
-
-    fn diagnostic_names(&self) -> &[String] {
-        &self.diag_names
-    }
-
-    fn diagnostics(&self) -> &[f64] {
-        &self.diag
-    }
-
-    fn required_sensors(&self) -> Vec<SensorNeed> {
-        self.starter.needs()
-    }
-
-    fn why_not_initialised(&self) -> Option<String> {
-        self.initialised_at.is_none().then(|| self.starter.not_started_reason())
-    }
-
-    fn summary(&self) -> RunSummary {
-        RunSummary {
-            samples: self.clock.count(),
-            initialised_at: self.initialised_at,
-            counters: self
-                .starter
-                .counters(self.policy.counters(self.starter.without_magnetometer)),
-        }
-    }
-
-    fn state(&self) -> Result<FilterState, StateError> {
-        self.save_state()
-    }
-
-    fn restore(&mut self, state: &FilterState) -> Result<(), StateError> {
-        state.check("madgwick", &self.config)?;
-        let before = self.save_state()?;
-        restore_or_roll_back(self, state, before, Self::restore_parts)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::FilterError;
+    use magyq_geometry::{Frame, normalize, quat_mul};
     use crate::complementary::testing::{
         DT_NS, attitude, ctx, error, path, perturbed, sample, tilt_error, to_e,
     };
@@ -318,7 +232,7 @@ mod tests {
                     assert!(error(&q, frame, &q_true) < 1e-9, "bug {bug} {frame} sample {i}");
                 }
                 assert_eq!(f.summary().initialised_at, Some(0));
-                assert_eq!(f.diagnostics()[1], 1.0, "magnetometer used");
+                assert_eq!(f.named_diagnostics().by_name("magnetometer_used"), Some(1.0));
             }
         }
     }
@@ -410,7 +324,7 @@ mod tests {
         let expected =
             normalize(&(q + (rate_of(&q, &omega) - g * (0.1 / g.norm())) * 0.01)).unwrap();
         assert!(angle_between(&f.q_e_from_body().unwrap(), &expected) < 1e-14);
-        assert_eq!(f.diagnostics()[1], 0.0, "magnetometer not used");
+        assert_eq!(f.named_diagnostics().by_name("magnetometer_used"), Some(0.0));
         // a zero triad (the reference code's "invalid") and a missing one: the same policy
         s.t_ns += DT_NS;
         s.mag_b_ut = Some(Vector3::zeros());

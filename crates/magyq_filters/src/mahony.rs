@@ -17,23 +17,19 @@
 //! code, the bias is held (not integrated) in samples without an accelerometer, and with k_I = 0
 //! it is zero. Without a usable magnetometer the sample uses gravity alone (counted).
 
-use magyq_geometry::{Frame, Quat, normalize, quat_mul, rotate_inv};
-use magyq_sensors::{ImuSample, InitSpec, SensorNeed};
+use magyq_geometry::{Quat, rotate_inv};
+use magyq_sensors::InitSpec;
 use magyq_spec::{KeyPath, SpecError, finite_each};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use crate::clock::SampleClock;
+use crate::Filter;
 use crate::complementary::{
-    InitMode, InputPolicy, Starter, UpdateInputs, earth_field_reference, gain, q_nav_from_e,
+    Complementary, Correction, InitMode, ShellSpec, UpdateInputs, earth_field_reference, gain,
     rate_of,
 };
 use crate::config::{BuildContext, FilterSpec};
-use crate::state::{FilterState, config_fingerprint, restore_or_roll_back};
-use crate::{Estimate, Filter, FilterError, RunSummary};
-use magyq_state::StateError;
-
-mod memory;
+use crate::diagnostics::{Diagnostics, Slot, Slots};
 
 /// Spec of `kind = "mahony"`.
 ///
@@ -90,34 +86,26 @@ impl FilterSpec for MahonySpec {
     }
 }
 
-/// Names of the per-sample diagnostics.
-const DIAGNOSTICS: [&str; 6] = [
-    "initialised",
-    "magnetometer_used",
-    "correction_norm",
-    "gyro_bias_x_rad_s",
-    "gyro_bias_y_rad_s",
-    "gyro_bias_z_rad_s",
-];
-
-/// The Mahony filter (see the module documentation).
+/// Mahony's correction: proportional feedback k_P ω_mes on the rate and the integral bias
+/// estimate b̂ (TAC 2008, explicit complementary filter).
 #[derive(Debug, Clone)]
-pub struct Mahony {
-    name: String,
-    frame: Frame,
-    q_nav_from_e: Quat,
+pub struct PiFeedback {
     kp: f64,
     ki: f64,
     bias_b: Vector3<f64>,
-    starter: Starter,
-    policy: InputPolicy,
-    clock: SampleClock,
-    q_e: Option<Quat>,
-    initialised_at: Option<u64>,
-    diag_names: Vec<String>,
-    diag: Vec<f64>,
-    /// Fingerprint of the config, checked when a state is restored.
-    config: String,
+    correction_norm: Slot,
+    bias_slots: Slots,
+}
+
+/// The Mahony filter (see the module documentation): the complementary shell around
+/// [`PiFeedback`].
+pub type Mahony = Complementary<PiFeedback>;
+
+/// What [`PiFeedback`] keeps from one sample to the next.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PiMemory {
+    bias_b: Vector3<f64>,
 }
 
 impl Mahony {
@@ -128,138 +116,68 @@ impl Mahony {
         finite_each(path, "initial_bias_rad_s", &spec.initial_bias_rad_s)?;
         let bias_b =
             if ki > 0.0 { Vector3::from(spec.initial_bias_rad_s) } else { Vector3::zeros() };
-        let mut diag = vec![0.0, 0.0, f64::NAN, 0.0, 0.0, 0.0];
-        diag[3..].copy_from_slice(bias_b.as_slice());
-        Ok(Self {
-            name: ctx.name.clone(),
-            frame: ctx.frame,
-            q_nav_from_e: q_nav_from_e(ctx.frame),
+        let shell = ShellSpec {
+            init: spec.init,
+            static_window: &spec.static_window,
+            use_magnetometer: spec.use_magnetometer,
+        };
+        Complementary::build(ctx, path, shell, spec, |b| PiFeedback {
             kp,
             ki,
             bias_b,
-            starter: Starter::build(spec.init, &spec.static_window, spec.use_magnetometer, path)?,
-            policy: InputPolicy::new(spec.use_magnetometer),
-            clock: SampleClock::default(),
-            q_e: None,
-            initialised_at: None,
-            diag_names: DIAGNOSTICS.iter().map(|s| (*s).to_owned()).collect(),
-            diag,
-            config: config_fingerprint("mahony", ctx.frame, spec),
+            correction_norm: b.slot("correction_norm", f64::NAN),
+            bias_slots: b.slots(
+                ["gyro_bias_x_rad_s", "gyro_bias_y_rad_s", "gyro_bias_z_rad_s"]
+                    .into_iter()
+                    .zip(bias_b.iter().copied()),
+            ),
         })
-    }
-
-    /// The state q_e_from_body (E = north-west-up), once started.
-    pub fn q_e_from_body(&self) -> Option<Quat> {
-        self.q_e
     }
 
     /// The gyroscope bias estimate b̂, body frame, rad/s.
     pub fn gyro_bias_b(&self) -> Vector3<f64> {
-        self.bias_b
+        self.correction().bias_b
     }
+}
 
-    /// One filter step from `q` with the given inputs over `dt_s`.
-    fn update(&mut self, q: &Quat, u: &UpdateInputs, dt_s: f64) -> Quat {
+impl Correction for PiFeedback {
+    const KIND: &'static str = "mahony";
+    type Memory = PiMemory;
+
+    /// q + ½ q ⊗ (0, ω − b̂ + k_P ω_mes) Δt, with b̂ integrated first.
+    fn step(&mut self, q: &Quat, u: &UpdateInputs, dt_s: f64, diag: &mut Diagnostics) -> Quat {
         let mut omega = u.gyro_b;
-        self.diag[1] = 0.0;
-        self.diag[2] = f64::NAN;
+        diag.set(self.correction_norm, f64::NAN);
         if let Some(a) = u.acc_unit_b {
             let mut omega_mes = a.cross(&rotate_inv(q, &Vector3::z()));
             if let Some(m) = u.mag_unit_b {
                 let (bx, bz) = earth_field_reference(q, &m);
                 omega_mes += m.cross(&rotate_inv(q, &Vector3::new(bx, 0.0, bz)));
-                self.diag[1] = 1.0;
             }
             if self.ki > 0.0 {
                 self.bias_b -= omega_mes * (self.ki * dt_s);
             }
             omega += omega_mes * self.kp;
-            self.diag[2] = omega_mes.norm();
+            diag.set(self.correction_norm, omega_mes.norm());
         }
         omega -= self.bias_b;
-        self.diag[3..].copy_from_slice(self.bias_b.as_slice());
+        diag.slice_mut(self.bias_slots).copy_from_slice(self.bias_b.as_slice());
         q + rate_of(q, &omega) * dt_s
     }
-}
 
-impl Filter for Mahony {
-    fn name(&self) -> &str {
-        &self.name
+    fn memory(&self) -> PiMemory {
+        PiMemory { bias_b: self.bias_b }
     }
 
-    fn frame(&self) -> Frame {
-        self.frame
-    }
-
-    fn step(&mut self, raw: &ImuSample) -> Result<Estimate, FilterError> {
-        let sample = self.policy.sanitize(raw);
-        let (index, dt_s, _) = self.clock.advance(&sample)?;
-        let next = match self.q_e {
-            None => {
-                self.policy.remember_gyro(&sample);
-                let started = self.starter.push(index, &sample)?;
-                if started.is_some() {
-                    self.initialised_at = Some(index);
-                }
-                started
-            }
-            Some(q) => {
-                let inputs = self.policy.inputs(&sample);
-                let q_new = self.update(&q, &inputs, dt_s);
-                Some(normalize(&q_new).map_err(|e| FilterError::Numerical {
-                    index,
-                    reason: format!("mahony: {e}"),
-                })?)
-            }
-        };
-        self.q_e = next;
-        self.diag[0] = if next.is_some() { 1.0 } else { 0.0 };
-        Ok(Estimate {
-            t_ns: sample.t_ns,
-            q_nav_from_body: next.map(|q| quat_mul(&self.q_nav_from_e, &q)),
-        })
-    }
-
-    fn diagnostic_names(&self) -> &[String] {
-        &self.diag_names
-    }
-
-    fn diagnostics(&self) -> &[f64] {
-        &self.diag
-    }
-
-    fn required_sensors(&self) -> Vec<SensorNeed> {
-        self.starter.needs()
-    }
-
-    fn why_not_initialised(&self) -> Option<String> {
-        self.initialised_at.is_none().then(|| self.starter.not_started_reason())
-    }
-
-    fn summary(&self) -> RunSummary {
-        RunSummary {
-            samples: self.clock.count(),
-            initialised_at: self.initialised_at,
-            counters: self
-                .starter
-                .counters(self.policy.counters(self.starter.without_magnetometer)),
-        }
-    }
-
-    fn state(&self) -> Result<FilterState, StateError> {
-        self.save_state()
-    }
-
-    fn restore(&mut self, state: &FilterState) -> Result<(), StateError> {
-        state.check("mahony", &self.config)?;
-        let before = self.save_state()?;
-        restore_or_roll_back(self, state, before, Self::restore_parts)
+    fn restore(&mut self, memory: PiMemory) {
+        self.bias_b = memory.bias_b;
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use magyq_geometry::{Frame, normalize};
     use crate::complementary::testing::{
         DT_NS, attitude, ctx, error, path, perturbed, sample, tilt_error, to_e,
     };
@@ -283,7 +201,7 @@ mod tests {
                 assert!(error(&q.unwrap(), frame, &q_true) < 1e-9, "{frame} sample {i}");
             }
             assert!(f.gyro_bias_b().norm() < 1e-12, "no error, no bias");
-            assert_eq!(f.diagnostics()[1], 1.0, "magnetometer used");
+            assert_eq!(f.named_diagnostics().by_name("magnetometer_used"), Some(1.0));
         }
     }
 
@@ -349,7 +267,9 @@ mod tests {
         assert!((f.gyro_bias_b() - bias).norm() < 1e-6, "{}", f.gyro_bias_b());
         let e = error(&q.unwrap(), Frame::Ned, &q_true);
         assert!(e < 1e-4, "{e}");
-        assert_eq!(&f.diagnostics()[3..], f.gyro_bias_b().as_slice());
+        let d = f.named_diagnostics();
+        let shown = ["x", "y", "z"].map(|c| d.by_name(&format!("gyro_bias_{c}_rad_s")).unwrap());
+        assert_eq!(&shown[..], f.gyro_bias_b().as_slice());
         // without the integral a constant bias leaves an attitude offset ≈ bias / kp
         let spec = MahonySpec { kp: 2.0, ki: 0.0, ..MahonySpec::default() };
         let mut f = filter(spec, Frame::Ned);
@@ -379,7 +299,7 @@ mod tests {
         let expected = normalize(&(q + rate_of(&q, &(omega + omega_mes * kp - b)) * 0.01)).unwrap();
         assert!(angle_between(&f.q_e_from_body().unwrap(), &expected) < 1e-14);
         assert!((f.gyro_bias_b() - b).norm() < 1e-18);
-        assert_eq!(f.diagnostics()[1], 0.0);
+        assert_eq!(f.named_diagnostics().by_name("magnetometer_used"), Some(0.0));
         assert_eq!(counter(&f, "non_finite_mag"), 1);
         assert_eq!(counter(&f, "imu_update_without_mag"), 1);
         // without an accelerometer: gyro minus the held bias, the bias is not integrated

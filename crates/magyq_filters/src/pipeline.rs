@@ -15,10 +15,13 @@ use serde::{Deserialize, Serialize};
 
 use crate::clock::{SampleClock, SanitizeCounts};
 use crate::config::{BuildContext, FilterSpec};
+use crate::diagnostics::Diagnostics;
 use crate::init::{initial_attitude, static_triad_needs};
 use crate::state::FilterState;
 use crate::{Estimate, Filter, FilterError, RunSummary};
+use self::diagnostics::EkfSlots;
 
+mod diagnostics;
 mod memory;
 
 /// The two field detectors of paper §5, both optional, and how far their periods bridge
@@ -91,10 +94,6 @@ pub struct EkfSpec {
     #[serde(default)]
     pub defer_covariance: bool,
 }
-
-/// Diagnostics per detector: in a quasi-static period; its reference is the Earth's field;
-/// counter of periods opened.
-const DETECTOR_COLUMNS: [&str; 3] = ["in_period", "earth_reference", "period_id"];
 
 /// Largest measurement dimension the pipeline sizes its engine for.
 const MAX_MEAS_DIM: usize = 6;
@@ -269,12 +268,8 @@ pub struct EkfFilter {
     epoch: Epoch,
     max_gap_s: f64,
     accel_bias_offset: Option<usize>,
-    diag_names: Vec<String>,
-    diag: Vec<f64>,
-    diag_upd: usize,
-    diag_x: usize,
-    diag_p: usize,
-    p_scratch: Vec<f64>,
+    diag: Diagnostics,
+    diag_slots: EkfSlots,
     /// `EkfSpec::defer_covariance`.
     defer_covariance: bool,
     /// Fingerprint of the config (`config_fingerprint`), checked when a state is restored.
@@ -326,26 +321,12 @@ impl EkfFilter {
         let reports: Vec<UpdateReport> =
             models.iter().map(|m| UpdateReport::not_applicable(m.dim())).collect();
         let stacked_rows = models.iter().map(|m| m.dim()).sum::<usize>();
-        let mut diag_names = vec!["initialised".to_owned()];
-        for (field, present) in [("mag", mag_detector.is_some()), ("acc", acc_detector.is_some())] {
-            if present {
-                for what in DETECTOR_COLUMNS {
-                    diag_names.push(format!("det.{field}.{what}"));
-                }
-            }
-        }
-        let diag_upd = diag_names.len();
-        for (i, u) in models.iter().enumerate() {
-            diag_names.push(format!("upd.{i}.{}.status", u.name()));
-            diag_names.push(format!("upd.{i}.{}.nis", u.name()));
-        }
-        let diag_x = diag_names.len();
-        diag_names.extend(layout.x_names().into_iter().map(|n| format!("x.{n}")));
-        let diag_p = diag_names.len();
-        diag_names.extend(layout.dx_names().into_iter().map(|n| format!("P.{n}")));
-        let diag = vec![f64::NAN; diag_names.len()];
+        let (diag_slots, diag) = EkfSlots::declare(
+            [mag_detector.is_some(), acc_detector.is_some()],
+            models.iter().map(|m| m.name()),
+            &layout,
+        );
         let accel_bias_offset = layout.block("accel_bias").map(|b| b.x_offset);
-        let p_scratch = vec![0.0; layout.dx_dim()];
         if spec.defer_covariance && !process.accumulates() {
             let reason = "the process model cannot defer its covariance propagation (only \
                           rotation_error_kinematics accumulates its transition)";
@@ -381,12 +362,8 @@ impl EkfFilter {
             epoch: Epoch::default(),
             max_gap_s: spec.detectors.max_gap_s,
             accel_bias_offset,
-            diag_names,
             diag,
-            diag_upd,
-            diag_x,
-            diag_p,
-            p_scratch,
+            diag_slots,
             config: crate::state::config_fingerprint("ekf", ctx.frame, spec),
         })
     }
@@ -466,37 +443,14 @@ impl EkfFilter {
         let b_a = accel_bias(self.ekf.x(), self.accel_bias_offset);
         self.mag_gap.restart(&mut epoch.mag_since, mag, t_ns, &self.mag_state, b_a);
         self.acc_gap.restart(&mut epoch.acc_since, acc, t_ns, &self.acc_state, b_a);
-        let d = self.diag_upd;
-        for (i, (c, r)) in self.counts.iter_mut().zip(&self.reports).enumerate() {
-            self.diag[d + 2 * i] = c.record(r.outcome);
-            let refused = matches!(r.outcome, UpdateOutcome::Refused(_));
-            self.diag[d + 2 * i + 1] = if refused { f64::NAN } else { r.nis };
-        }
+        self.diag_slots.write_updates(&mut self.diag, &mut self.counts, &self.reports);
         Ok(())
     }
 
     fn write_diagnostics(&mut self) {
+        let fields = [&self.mag_state, &self.acc_state];
         let init = self.initialised_at.is_some();
-        self.diag[0] = f64::from(u8::from(init));
-        let mut k = 1;
-        for (state, present) in [
-            (self.mag_state, self.mag_detector.is_some()),
-            (self.acc_state, self.acc_detector.is_some()),
-        ] {
-            if present {
-                self.diag[k] = f64::from(u8::from(state.in_period));
-                self.diag[k + 1] = f64::from(u8::from(state.in_period && state.earth_reference));
-                self.diag[k + 2] = state.period_id as f64;
-                k += DETECTOR_COLUMNS.len();
-            }
-        }
-        let nx = self.ekf.layout().x_dim();
-        let ndx = self.ekf.layout().dx_dim();
-        if init {
-            self.diag[self.diag_x..self.diag_x + nx].copy_from_slice(self.ekf.x());
-            self.ekf.p_diagonal_into(&mut self.p_scratch);
-            self.diag[self.diag_p..self.diag_p + ndx].copy_from_slice(&self.p_scratch);
-        }
+        self.diag_slots.write_state(&mut self.diag, init, fields, &self.ekf);
     }
 }
 
@@ -523,11 +477,7 @@ impl Filter for EkfFilter {
         Ok(Estimate { t_ns: sample.t_ns, q_nav_from_body: q })
     }
 
-    fn diagnostic_names(&self) -> &[String] {
-        &self.diag_names
-    }
-
-    fn diagnostics(&self) -> &[f64] {
+    fn named_diagnostics(&self) -> &Diagnostics {
         &self.diag
     }
 

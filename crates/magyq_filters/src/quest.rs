@@ -20,6 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::clock::{SampleClock, SanitizeCounts};
 use crate::config::{BuildContext, FilterSpec};
+use crate::diagnostics::{DetectorSlots, Diagnostics, DiagnosticsBuilder, Slot};
 use crate::init::{initial_attitude, static_triad_needs};
 use crate::quest_solver::{Observation, QuestError, quest};
 use crate::state::{FilterState, config_fingerprint, restore_or_roll_back};
@@ -107,15 +108,31 @@ pub mod correction {
     pub const TILT: f64 = 2.0;
 }
 
-const DIAG_NAMES: [&str; 7] = [
-    "initialised",
-    "det.mag.in_period",
-    "det.mag.earth_reference",
-    "det.acc.in_period",
-    "det.acc.earth_reference",
-    "quest.correction",
-    "quest.loss",
-];
+/// Handles of the QUEST filter's diagnostics.
+#[derive(Debug, Clone, Copy)]
+struct QuestSlots {
+    initialised: Slot,
+    mag: DetectorSlots,
+    acc: DetectorSlots,
+    correction: Slot,
+    loss: Slot,
+}
+
+impl QuestSlots {
+    /// `initialised`, `det.{mag,acc}.{in_period,earth_reference}`, `quest.correction`,
+    /// `quest.loss`; NaN until the first step.
+    fn declare() -> (Self, Diagnostics) {
+        let mut b = DiagnosticsBuilder::new();
+        let slots = Self {
+            initialised: b.slot("initialised", f64::NAN),
+            mag: DetectorSlots::declare(&mut b, "mag", false),
+            acc: DetectorSlots::declare(&mut b, "acc", false),
+            correction: b.slot("quest.correction", f64::NAN),
+            loss: b.slot("quest.loss", f64::NAN),
+        };
+        (slots, b.build())
+    }
+}
 
 impl magyq_spec::Kind for QuestSpec {
     const KIND: &'static str = "quest";
@@ -140,6 +157,7 @@ impl FilterSpec for QuestSpec {
         }
         non_negative(path, "max_dip_error_deg", self.max_dip_error_deg)?;
         let det = path.key("detectors");
+        let (slots, diag) = QuestSlots::declare();
         Ok(Box::new(QuestFilter {
             name: ctx.name.clone(),
             frame: ctx.frame,
@@ -159,8 +177,8 @@ impl FilterSpec for QuestSpec {
             initialised_at: None,
             last_gyro_b: None,
             counts: Counts::default(),
-            diag_names: DIAG_NAMES.iter().map(|s| (*s).to_owned()).collect(),
-            diag: vec![f64::NAN; DIAG_NAMES.len()],
+            slots,
+            diag,
             config: config_fingerprint("quest", ctx.frame, self),
         }))
     }
@@ -195,8 +213,8 @@ pub struct QuestFilter {
     initialised_at: Option<u64>,
     last_gyro_b: Option<Vector3<f64>>,
     counts: Counts,
-    diag_names: Vec<String>,
-    diag: Vec<f64>,
+    slots: QuestSlots,
+    diag: Diagnostics,
     /// Fingerprint of the config, checked when a state is restored.
     config: String,
 }
@@ -335,7 +353,11 @@ impl Filter for QuestFilter {
                     self.q = Some(q0);
                     self.initialised_at = Some(index);
                 }
-                self.diag[1..].fill(f64::NAN);
+                let d = &mut self.diag;
+                self.slots.mag.fill(d, f64::NAN);
+                self.slots.acc.fill(d, f64::NAN);
+                d.set(self.slots.correction, f64::NAN);
+                d.set(self.slots.loss, f64::NAN);
             }
             Some(q) => {
                 let q = self.propagate(&q, &sample, previous, dt_s, index)?;
@@ -347,24 +369,18 @@ impl Filter for QuestFilter {
                 let q = normalize(&q)
                     .map_err(|e| FilterError::Numerical { index, reason: e.to_string() })?;
                 self.q = Some(q);
-                let flag = |b: bool| f64::from(u8::from(b));
-                self.diag[1] = flag(mag.in_period);
-                self.diag[2] = flag(mag.in_period && mag.earth_reference);
-                self.diag[3] = flag(acc.in_period);
-                self.diag[4] = flag(acc.in_period && acc.earth_reference);
-                self.diag[5] = code;
-                self.diag[6] = loss;
+                let d = &mut self.diag;
+                self.slots.mag.write(d, &mag);
+                self.slots.acc.write(d, &acc);
+                d.set(self.slots.correction, code);
+                d.set(self.slots.loss, loss);
             }
         }
-        self.diag[0] = if self.q.is_some() { 1.0 } else { 0.0 };
+        self.diag.set_flag(self.slots.initialised, self.q.is_some());
         Ok(Estimate { t_ns: sample.t_ns, q_nav_from_body: self.q })
     }
 
-    fn diagnostic_names(&self) -> &[String] {
-        &self.diag_names
-    }
-
-    fn diagnostics(&self) -> &[f64] {
+    fn named_diagnostics(&self) -> &Diagnostics {
         &self.diag
     }
 
@@ -451,8 +467,8 @@ mod tests {
         let c = f.summary().counters;
         let get = |n: &str| c.iter().find(|(k, _)| k == n).map(|(_, v)| *v).unwrap();
         assert!(get("quest.updates") > 800, "{c:?}");
-        assert_eq!(f.diagnostics()[5], correction::QUEST);
-        assert!(f.diagnostics()[6].abs() < 1e-9);
+        assert_eq!(f.named_diagnostics().by_name("quest.correction"), Some(correction::QUEST));
+        assert!(f.named_diagnostics().by_name("quest.loss").unwrap().abs() < 1e-9);
     }
 
     #[test]
@@ -480,7 +496,7 @@ mod tests {
         assert!(yaw_drift > 0.02, "{e:?}");
         let g_err = angle(&(h2(&est.unwrap()) * rotate_inv(&q, &Vector3::z())), &Vector3::z());
         assert!(g_err < 1e-6, "{g_err}");
-        assert_eq!(f.diagnostics()[5], correction::TILT);
+        assert_eq!(f.named_diagnostics().by_name("quest.correction"), Some(correction::TILT));
     }
 
     #[test]

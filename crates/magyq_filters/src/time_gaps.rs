@@ -7,6 +7,7 @@ use magyq_spec::{KeyPath, SpecError, positive};
 use serde::{Deserialize, Serialize};
 
 use crate::config::{BuildContext, FilterSpec};
+use crate::diagnostics::Diagnostics;
 use crate::state::FilterState;
 use crate::{Estimate, Filter, FilterError, RunSummary};
 use magyq_state::{PartState, StateError};
@@ -197,12 +198,8 @@ impl Filter for GapGuard {
         Ok(est)
     }
 
-    fn diagnostic_names(&self) -> &[String] {
-        self.inner.diagnostic_names()
-    }
-
-    fn diagnostics(&self) -> &[f64] {
-        self.inner.diagnostics()
+    fn named_diagnostics(&self) -> &Diagnostics {
+        self.inner.named_diagnostics()
     }
 
     fn summary(&self) -> RunSummary {

@@ -48,7 +48,7 @@ impl EkfFilter {
             mag_gap: self.mag_gap,
             acc_gap: self.acc_gap,
             epoch: self.epoch,
-            diag: self.diag.clone(),
+            diag: self.diag.values().to_vec(),
         };
         s.put("pipeline", Some(PartState::new(PIPELINE, 1, &m)?));
         s.put("init", Some(self.init.part_state()?));
@@ -71,13 +71,13 @@ impl EkfFilter {
         let ekf = s.ekf.as_ref().ok_or_else(|| StateError::MissingPart { slot: "ekf".into() })?;
         let mut parts = s.reader();
         let m: PipelineMemory = magyq_state::load("pipeline", parts.take("pipeline"), PIPELINE, 1)?;
-        if m.counts.len() != self.counts.len() || m.diag.len() != self.diag.len() {
+        if m.counts.len() != self.counts.len() || m.diag.len() != self.diag.values().len() {
             let reason = format!(
                 "{} updates and {} diagnostics for the filter's {} and {}",
                 m.counts.len(),
                 m.diag.len(),
                 self.counts.len(),
-                self.diag.len()
+                self.diag.values().len()
             );
             return Err(StateError::invalid("pipeline", reason));
         }
@@ -105,7 +105,7 @@ impl EkfFilter {
         self.mag_gap = m.mag_gap;
         self.acc_gap = m.acc_gap;
         self.epoch = m.epoch;
-        self.diag.copy_from_slice(&m.diag);
+        self.diag.restore("pipeline", &m.diag)?;
         Ok(())
     }
 }

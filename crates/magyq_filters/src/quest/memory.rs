@@ -38,7 +38,7 @@ impl QuestFilter {
             initialised_at: self.initialised_at,
             last_gyro_b: self.last_gyro_b,
             counts: self.counts,
-            diag: self.diag.clone(),
+            diag: self.diag.values().to_vec(),
         };
         s.put("filter", Some(PartState::new("quest", 1, &m)?));
         Ok(s)
@@ -47,9 +47,7 @@ impl QuestFilter {
     pub(super) fn restore_parts(&mut self, s: &FilterState) -> Result<(), StateError> {
         let mut parts = s.reader();
         let m: QuestMemory = magyq_state::load("filter", parts.take("filter"), "quest", 1)?;
-        if m.diag.len() != self.diag.len() {
-            return Err(StateError::invalid("filter", "diagnostics of another length"));
-        }
+        self.diag.restore("filter", &m.diag)?;
         self.init.restore_part_state("init", parts.take("init"))?;
         self.mag_detector.restore_part_state("detectors.mag", parts.take("detectors.mag"))?;
         self.acc_detector.restore_part_state("detectors.acc", parts.take("detectors.acc"))?;
@@ -61,7 +59,6 @@ impl QuestFilter {
         self.initialised_at = m.initialised_at;
         self.last_gyro_b = m.last_gyro_b;
         self.counts = m.counts;
-        self.diag = m.diag;
         Ok(())
     }
 }
