@@ -196,14 +196,9 @@ fn biased_walk() {
         let (errs, _) = run_errors(f.as_mut(), &samples);
         println!("{name:>12}: heading {}", heading_stats(&errs, start..samples.len()));
         if name == "MAGYQ" {
-            let names = f.diagnostic_names().to_vec();
-            let d = f.diagnostics();
+            let d = f.named_diagnostics();
             let est: Vec<f64> = (1..4)
-                .map(|i| {
-                    let k =
-                        names.iter().position(|n| n == &format!("x.gyro_quat_bias[{i}]")).unwrap();
-                    d[k] * 2.0 * 100.0
-                })
+                .map(|i| d.by_name(&format!("x.gyro_quat_bias[{i}]")).unwrap() * 2.0 * 100.0)
                 .collect();
             let truth = samples.last().unwrap().truth.gyro_bias_b;
             println!("              bias estimate {est:.5?} rad/s, true {:.5?}", truth.as_slice());
@@ -395,9 +390,9 @@ fn magyq_outdoor_axis(samples: &[SimSample], start: usize, rate_hz: f64) {
     let Some(text) = config_text("magyq.toml") else { return };
     let mut f = build_filter(&text, "magyq.toml");
     let acc_period = f
-        .diagnostic_names()
-        .iter()
-        .position(|n| n == "det.acc.in_period")
+        .named_diagnostics()
+        .schema()
+        .slot("det.acc.in_period")
         .expect("magyq reports det.acc.in_period");
     let end = (start..samples.len()).find(|&i| indoor(&samples[i])).unwrap_or(samples.len());
     let mut worst: Option<(usize, f64, Quat)> = None;
@@ -407,7 +402,7 @@ fn magyq_outdoor_axis(samples: &[SimSample], start: usize, rate_hz: f64) {
         if i < start {
             continue;
         }
-        in_acc_period += usize::from(f.diagnostics()[acc_period] > 0.5);
+        in_acc_period += usize::from(f.named_diagnostics().get(acc_period) > 0.5);
         let Some(q) = est.q_nav_from_body else { continue };
         let q = convert_q_nav_from_body(&q, f.frame(), Frame::Ned);
         let yaw = angle_errors(&q, &s.truth.q_nav_from_body)[2];

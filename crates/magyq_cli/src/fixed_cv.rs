@@ -149,8 +149,7 @@ pub(crate) fn write_eval(
     let cv = fixed_cv(report, k, args.seed, args.dataset.metric())?;
     let md = markdown(&cv);
     let md_path = args.out.join("cv.md");
-    magyq_eval::write_atomic(&md_path, md.as_bytes())
-        .map_err(|e| CliError::run(anyhow::anyhow!("{}: cannot write: {e}", md_path.display())))?;
+    magyq_eval::write_atomic(&md_path, md.as_bytes()).map_err(CliError::run)?;
     crate::json_out::write_json(&args.out.join("cv.json"), &cv)?;
     if !args.quiet && !crate::json_out::is_stdout(args.json.as_deref()) {
         println!("\n{md}");

@@ -68,6 +68,5 @@ pub(crate) fn write_json<T: serde::Serialize>(target: &Path, value: &T) -> Resul
     if is_stdout(Some(target)) {
         return print_if_stdout(Some(target), &text);
     }
-    magyq_eval::write_atomic(target, text.as_bytes())
-        .map_err(|e| CliError::run(anyhow::anyhow!("{}: cannot write: {e}", target.display())))
+    magyq_eval::write_atomic(target, text.as_bytes()).map_err(CliError::run)
 }

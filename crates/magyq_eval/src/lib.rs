@@ -10,7 +10,6 @@
 //! - [`shipped`]: the shipped configs and presets, embedded.
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
-mod atomic;
 pub mod broad_metric;
 pub mod compare;
 pub mod decimate;
@@ -20,12 +19,14 @@ pub mod plot;
 pub mod recording;
 pub mod report;
 pub mod run;
+mod scored;
 pub mod shipped;
 pub mod tyrex_metric;
 
-pub use atomic::write_atomic;
 pub use broad_metric::{BroadMeans, BroadMetric, BroadScore, ErrorAngles, error_angles};
 pub use error::EvalError;
+/// One file written atomically (the helper of [`magyq_io::publish`]).
+pub use magyq_io::publish::write_atomic;
 pub use recording::{Recording, RecordingSource, collect_recordings};
 pub use run::{RunError, RunReport, run_filter};
 pub use tyrex_metric::{TyrexMeans, TyrexMetric, TyrexScore};

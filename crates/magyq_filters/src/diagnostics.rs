@@ -199,7 +199,9 @@ impl DetectorSlots {
 
     /// Sets every column to `v`.
     pub(crate) fn fill(&self, d: &mut Diagnostics, v: f64) {
-        for s in [Some(self.in_period), Some(self.earth_reference), self.period_id].into_iter().flatten() {
+        for s in
+            [Some(self.in_period), Some(self.earth_reference), self.period_id].into_iter().flatten()
+        {
             d.set(s, v);
         }
     }

@@ -1,18 +1,18 @@
 //! GyInt: gyroscope integration corrected by a nominal bias (paper §8.2.1).
 
-use magyq_geometry::{Frame, Quat, gyro_quaternion, normalize, quat_mul};
-use magyq_sensors::{ImuSample, InitSpec, SensorNeed, StaticInitializer};
-use magyq_spec::{KeyPath, SpecError, finite_each};
+use magyq_geometry::Frame;
+use magyq_sensors::{ImuSample, InitSpec, SensorNeed};
+use magyq_spec::{KeyPath, SpecError};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use crate::clock::{SampleClock, SanitizeCounts};
 use crate::config::{BuildContext, FilterSpec};
 use crate::diagnostics::{Diagnostics, DiagnosticsBuilder, Slot};
-use crate::init::{initial_attitude, static_triad_needs};
+use crate::gyro_integration::GyroIntegration;
+use crate::init::static_triad_needs;
 use crate::state::{FilterState, config_fingerprint, restore_or_roll_back};
 use crate::{Estimate, Filter, FilterError, RunSummary};
-use magyq_state::{PartState, StateError};
+use magyq_state::StateError;
 
 /// Spec of `kind = "gyint"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -44,20 +44,18 @@ magyq_spec::inventory::submit!(crate::filter_part::<GyIntSpec>(
 #[typetag::serde(name = "gyint")]
 impl FilterSpec for GyIntSpec {
     fn build(&self, ctx: &BuildContext, path: &KeyPath) -> Result<Box<dyn Filter>, SpecError> {
-        finite_each(path, "gyro_bias_rad_s", &self.gyro_bias_rad_s)?;
+        let gyro = GyroIntegration::build(
+            &self.init,
+            self.bias_from_static_window,
+            &self.gyro_bias_rad_s,
+            path,
+        )?;
         let mut b = DiagnosticsBuilder::new();
         let initialised_slot = b.slot("initialised", 0.0);
         Ok(Box::new(GyInt {
             name: ctx.name.clone(),
             frame: ctx.frame,
-            init: self.init.build(&path.key("init"))?,
-            bias_from_window: self.bias_from_static_window,
-            bias_b: Vector3::from(self.gyro_bias_rad_s),
-            clock: SampleClock::default(),
-            bad: SanitizeCounts::default(),
-            q: None,
-            initialised_at: None,
-            last_gyro_b: None,
+            gyro,
             gyro_held: 0,
             initialised_slot,
             diag: b.build(),
@@ -71,14 +69,7 @@ impl FilterSpec for GyIntSpec {
 pub struct GyInt {
     name: String,
     frame: Frame,
-    init: StaticInitializer,
-    bias_from_window: bool,
-    bias_b: Vector3<f64>,
-    clock: SampleClock,
-    bad: SanitizeCounts,
-    q: Option<Quat>,
-    initialised_at: Option<u64>,
-    last_gyro_b: Option<Vector3<f64>>,
+    gyro: GyroIntegration,
     gyro_held: u64,
     initialised_slot: Slot,
     diag: Diagnostics,
@@ -86,16 +77,10 @@ pub struct GyInt {
     config: String,
 }
 
-/// The memory of a [`GyInt`] besides its static window.
+/// The memory of a [`GyInt`] besides its integration's.
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct GyIntMemory {
-    bias_b: Vector3<f64>,
-    clock: SampleClock,
-    bad: SanitizeCounts,
-    q: Option<Quat>,
-    initialised_at: Option<u64>,
-    last_gyro_b: Option<Vector3<f64>>,
     gyro_held: u64,
     #[serde(with = "magyq_state::float::vec")]
     diag: Vec<f64>,
@@ -104,40 +89,23 @@ struct GyIntMemory {
 impl GyInt {
     fn save_state(&self) -> Result<FilterState, StateError> {
         let mut s = FilterState::new("gyint", &self.config);
-        s.put("init", Some(self.init.part_state()?));
-        let m = GyIntMemory {
-            bias_b: self.bias_b,
-            clock: self.clock.clone(),
-            bad: self.bad,
-            q: self.q,
-            initialised_at: self.initialised_at,
-            last_gyro_b: self.last_gyro_b,
-            gyro_held: self.gyro_held,
-            diag: self.diag.values().to_vec(),
-        };
-        s.put("filter", Some(PartState::new("gyint", 1, &m)?));
+        let own = GyIntMemory { gyro_held: self.gyro_held, diag: self.diag.values().to_vec() };
+        self.gyro.save_into(&mut s, "gyint", &own)?;
         Ok(s)
     }
 
     fn restore_parts(&mut self, s: &FilterState) -> Result<(), StateError> {
         let mut parts = s.reader();
-        let m: GyIntMemory = magyq_state::load("filter", parts.take("filter"), "gyint", 1)?;
-        self.diag.restore("filter", &m.diag)?;
-        self.init.restore_part_state("init", parts.take("init"))?;
+        let own: GyIntMemory = self.gyro.restore_from(&mut parts, "gyint")?;
         parts.finish()?;
-        self.bias_b = m.bias_b;
-        self.clock = m.clock;
-        self.bad = m.bad;
-        self.q = m.q;
-        self.initialised_at = m.initialised_at;
-        self.last_gyro_b = m.last_gyro_b;
-        self.gyro_held = m.gyro_held;
+        self.diag.restore("filter", &own.diag)?;
+        self.gyro_held = own.gyro_held;
         Ok(())
     }
 
     /// The nominal bias in use, rad/s.
     pub fn gyro_bias_b(&self) -> &Vector3<f64> {
-        &self.bias_b
+        &self.gyro.bias_b
     }
 }
 
@@ -151,40 +119,20 @@ impl Filter for GyInt {
     }
 
     fn step(&mut self, raw: &ImuSample) -> Result<Estimate, FilterError> {
-        let sample = self.bad.sanitize(raw);
-        let (index, dt_s, previous) = self.clock.advance(&sample)?;
-        match self.q {
+        let (sample, index, dt_s, previous) = self.gyro.clock(raw)?;
+        match self.gyro.q {
             None => {
-                let window =
-                    self.init.push(index, &sample).map_err(|e| FilterError::Init(e.to_string()))?;
-                if let Some(w) = window {
-                    self.q = Some(initial_attitude(&w, self.frame, index)?);
-                    if self.bias_from_window && w.from_rest {
-                        self.bias_b = w.gyro_mean_b;
-                    }
-                    self.initialised_at = Some(index);
-                }
+                self.gyro.start(index, &sample, self.frame)?;
             }
+            // zero-order hold of the previous rate over [t_{k−1}, t_k]
             Some(q) => {
-                // zero-order hold of the previous rate over [t_{k−1}, t_k]
-                let gyro = match previous.and_then(|p| p.gyro_b) {
-                    Some(g) => {
-                        self.last_gyro_b = Some(g);
-                        g
-                    }
-                    None => {
-                        self.gyro_held += 1;
-                        self.last_gyro_b.unwrap_or_else(Vector3::zeros)
-                    }
-                };
-                let q_w = gyro_quaternion(&(gyro - self.bias_b), dt_s);
-                let next = normalize(&quat_mul(&q, &q_w))
-                    .map_err(|e| FilterError::Numerical { index, reason: e.to_string() })?;
-                self.q = Some(next);
+                let reading = previous.and_then(|p| p.gyro_b);
+                self.gyro.q =
+                    Some(self.gyro.propagate(&q, reading, dt_s, index, &mut self.gyro_held)?);
             }
         }
-        self.diag.set_flag(self.initialised_slot, self.q.is_some());
-        Ok(Estimate { t_ns: sample.t_ns, q_nav_from_body: self.q })
+        self.diag.set_flag(self.initialised_slot, self.gyro.q.is_some());
+        Ok(Estimate { t_ns: sample.t_ns, q_nav_from_body: self.gyro.q })
     }
 
     fn named_diagnostics(&self) -> &Diagnostics {
@@ -196,14 +144,15 @@ impl Filter for GyInt {
     }
 
     fn why_not_initialised(&self) -> Option<String> {
-        self.q.is_none().then(|| self.init.not_found_reason())
+        self.gyro.q.is_none().then(|| self.gyro.not_started_reason())
     }
 
     fn summary(&self) -> RunSummary {
-        let mut counters: Vec<(String, u64)> = self.bad.counters().into();
-        counters.extend(self.init.counters());
-        counters.push(("gyro_held".to_owned(), self.gyro_held));
-        RunSummary { samples: self.clock.count(), initialised_at: self.initialised_at, counters }
+        RunSummary {
+            samples: self.gyro.samples(),
+            initialised_at: self.gyro.initialised_at,
+            counters: self.gyro.counters(self.gyro_held),
+        }
     }
 
     fn state(&self) -> Result<FilterState, StateError> {

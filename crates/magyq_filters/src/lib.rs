@@ -8,6 +8,7 @@ mod config_locate;
 pub mod diagnostics;
 pub mod filter;
 pub mod gyint;
+mod gyro_integration;
 pub mod init;
 pub mod madgwick;
 pub mod mahony;

@@ -30,13 +30,13 @@ use magyq_spec::{KeyPath, SpecError};
 use nalgebra::{Matrix3x4, Vector3, Vector4};
 use serde::{Deserialize, Serialize};
 
+use crate::Filter;
 use crate::complementary::{
-    Complementary, Correction, InitMode, NoMemory, ShellSpec, UpdateInputs,
-    earth_field_reference, gain, rate_of,
+    Complementary, Correction, InitMode, NoMemory, ShellSpec, UpdateInputs, earth_field_reference,
+    gain, rate_of,
 };
 use crate::config::{BuildContext, FilterSpec};
 use crate::diagnostics::{Diagnostics, Slot};
-use crate::Filter;
 
 /// Spec of `kind = "madgwick"`.
 ///
@@ -205,10 +205,10 @@ pub fn field_gradient(q: &Quat, bx: f64, bz: f64, mag_unit_b: &Vector3<f64>) -> 
 mod tests {
     use super::*;
     use crate::FilterError;
-    use magyq_geometry::{Frame, normalize, quat_mul};
     use crate::complementary::testing::{
         DT_NS, attitude, ctx, error, path, perturbed, sample, tilt_error, to_e,
     };
+    use magyq_geometry::{Frame, normalize, quat_mul};
     use magyq_geometry::{angle_between, gyro_quaternion, rotate_inv};
 
     fn filter(spec: MadgwickSpec, frame: Frame) -> Madgwick {

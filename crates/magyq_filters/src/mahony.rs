@@ -177,11 +177,11 @@ impl Correction for PiFeedback {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use magyq_geometry::{Frame, normalize};
     use crate::complementary::testing::{
         DT_NS, attitude, ctx, error, path, perturbed, sample, tilt_error, to_e,
     };
     use magyq_geometry::angle_between;
+    use magyq_geometry::{Frame, normalize};
 
     fn filter(spec: MahonySpec, frame: Frame) -> Mahony {
         Mahony::new(&spec, &ctx(frame), &path()).unwrap()

@@ -13,13 +13,13 @@ use magyq_spec::{KeyPath, SpecError, positive};
 use nalgebra::{DMatrix, Vector3};
 use serde::{Deserialize, Serialize};
 
+use self::diagnostics::EkfSlots;
 use crate::clock::{SampleClock, SanitizeCounts};
 use crate::config::{BuildContext, FilterSpec};
 use crate::diagnostics::Diagnostics;
 use crate::init::{initial_attitude, static_triad_needs};
 use crate::state::FilterState;
 use crate::{Estimate, Filter, FilterError, RunSummary};
-use self::diagnostics::EkfSlots;
 
 mod diagnostics;
 mod memory;

@@ -6,22 +6,22 @@
 //! pitch angles are corrected"): optional here (`gravity_only_tilt`).
 
 use magyq_geometry::{
-    Frame, Quat, conj, gyro_quaternion, h2, normalize, quat_from_rotation_vector, quat_mul,
+    Frame, Quat, conj, h2, normalize, quat_from_rotation_vector, quat_mul,
     rotation_vector_from_quat,
 };
 use magyq_process::GyroSample;
 use magyq_sensors::{
     AccelerationFieldSpec, Detector, DetectorInput, DetectorSpec, FieldState, ImuSample, InitSpec,
-    MagneticFieldSpec, SensorNeed, StaticInitializer,
+    MagneticFieldSpec, SensorNeed,
 };
 use magyq_spec::{KeyPath, SpecError, finite_each, non_negative, positive};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use crate::clock::{SampleClock, SanitizeCounts};
 use crate::config::{BuildContext, FilterSpec};
 use crate::diagnostics::{DetectorSlots, Diagnostics, DiagnosticsBuilder, Slot};
-use crate::init::{initial_attitude, static_triad_needs};
+use crate::gyro_integration::GyroIntegration;
+use crate::init::static_triad_needs;
 use crate::quest_solver::{Observation, QuestError, quest};
 use crate::state::{FilterState, config_fingerprint, restore_or_roll_back};
 use crate::{Estimate, Filter, FilterError, RunSummary};
@@ -158,24 +158,18 @@ impl FilterSpec for QuestSpec {
         non_negative(path, "max_dip_error_deg", self.max_dip_error_deg)?;
         let det = path.key("detectors");
         let (slots, diag) = QuestSlots::declare();
+        let (bias, from_window) = (&self.gyro_bias_rad_s, self.bias_from_static_window);
         Ok(Box::new(QuestFilter {
             name: ctx.name.clone(),
             frame: ctx.frame,
-            init: self.init.build(&path.key("init"))?,
+            gyro: GyroIntegration::build(&self.init, from_window, bias, path)?,
             mag_detector: self.detectors.mag.build(&det.key("mag"))?,
             acc_detector: self.detectors.acc.build(&det.key("acc"))?,
-            bias_from_window: self.bias_from_static_window,
             gyro_sample: self.gyro_sample,
-            bias_b: Vector3::from(self.gyro_bias_rad_s),
             weights: (self.acc_weight, self.mag_weight),
             gain: self.correction_gain,
             tilt: self.gravity_only_tilt,
             max_dip_error_rad: self.max_dip_error_deg.to_radians(),
-            clock: SampleClock::default(),
-            bad: SanitizeCounts::default(),
-            q: None,
-            initialised_at: None,
-            last_gyro_b: None,
             counts: Counts::default(),
             slots,
             diag,
@@ -197,21 +191,14 @@ struct Counts {
 pub struct QuestFilter {
     name: String,
     frame: Frame,
-    init: StaticInitializer,
+    gyro: GyroIntegration,
     mag_detector: Box<dyn Detector>,
     acc_detector: Box<dyn Detector>,
-    bias_from_window: bool,
     gyro_sample: GyroSample,
-    bias_b: Vector3<f64>,
     weights: (f64, f64),
     gain: f64,
     tilt: bool,
     max_dip_error_rad: f64,
-    clock: SampleClock,
-    bad: SanitizeCounts,
-    q: Option<Quat>,
-    initialised_at: Option<u64>,
-    last_gyro_b: Option<Vector3<f64>>,
     counts: Counts,
     slots: QuestSlots,
     diag: Diagnostics,
@@ -221,7 +208,7 @@ pub struct QuestFilter {
 
 impl std::fmt::Debug for QuestFilter {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("QuestFilter").field("name", &self.name).field("q", &self.q).finish()
+        f.debug_struct("QuestFilter").field("name", &self.name).field("q", &self.gyro.q).finish()
     }
 }
 
@@ -260,18 +247,7 @@ impl QuestFilter {
             GyroSample::Previous => previous.and_then(|p| p.gyro_b),
             GyroSample::Current => sample.gyro_b,
         };
-        let gyro = match reading {
-            Some(g) => {
-                self.last_gyro_b = Some(g);
-                g
-            }
-            None => {
-                self.counts.gyro_held += 1;
-                self.last_gyro_b.unwrap_or_else(Vector3::zeros)
-            }
-        };
-        normalize(&quat_mul(q, &gyro_quaternion(&(gyro - self.bias_b), dt_s)))
-            .map_err(|e| FilterError::Numerical { index, reason: e.to_string() })
+        self.gyro.propagate(q, reading, dt_s, index, &mut self.counts.gyro_held)
     }
 
     /// The corrected attitude and the correction code / QUEST loss of this epoch.
@@ -336,22 +312,13 @@ impl Filter for QuestFilter {
     }
 
     fn step(&mut self, raw: &ImuSample) -> Result<Estimate, FilterError> {
-        let sample = self.bad.sanitize(raw);
-        let (index, dt_s, previous) = self.clock.advance(&sample)?;
+        let (sample, index, dt_s, previous) = self.gyro.clock(raw)?;
         let zero = Vector3::zeros();
-        match self.q {
+        match self.gyro.q {
             None => {
-                let window =
-                    self.init.push(index, &sample).map_err(|e| FilterError::Init(e.to_string()))?;
-                if let Some(w) = window {
-                    let q0 = initial_attitude(&w, self.frame, index)?;
-                    if self.bias_from_window && w.from_rest {
-                        self.bias_b = w.gyro_mean_b;
-                    }
+                if let Some((q0, w)) = self.gyro.start(index, &sample, self.frame)? {
                     self.mag_detector.on_initialised(&q0, &w, self.frame);
                     self.acc_detector.on_initialised(&q0, &w, self.frame);
-                    self.q = Some(q0);
-                    self.initialised_at = Some(index);
                 }
                 let d = &mut self.diag;
                 self.slots.mag.fill(d, f64::NAN);
@@ -368,7 +335,7 @@ impl Filter for QuestFilter {
                 let (q, code, loss) = self.correct(q, &sample, &mag, &acc);
                 let q = normalize(&q)
                     .map_err(|e| FilterError::Numerical { index, reason: e.to_string() })?;
-                self.q = Some(q);
+                self.gyro.q = Some(q);
                 let d = &mut self.diag;
                 self.slots.mag.write(d, &mag);
                 self.slots.acc.write(d, &acc);
@@ -376,8 +343,8 @@ impl Filter for QuestFilter {
                 d.set(self.slots.loss, loss);
             }
         }
-        self.diag.set_flag(self.slots.initialised, self.q.is_some());
-        Ok(Estimate { t_ns: sample.t_ns, q_nav_from_body: self.q })
+        self.diag.set_flag(self.slots.initialised, self.gyro.q.is_some());
+        Ok(Estimate { t_ns: sample.t_ns, q_nav_from_body: self.gyro.q })
     }
 
     fn named_diagnostics(&self) -> &Diagnostics {
@@ -391,15 +358,13 @@ impl Filter for QuestFilter {
     }
 
     fn why_not_initialised(&self) -> Option<String> {
-        self.initialised_at.is_none().then(|| self.init.not_found_reason())
+        self.gyro.initialised_at.is_none().then(|| self.gyro.not_started_reason())
     }
 
     fn summary(&self) -> RunSummary {
-        let mut counters: Vec<(String, u64)> = self.bad.counters().into();
-        counters.extend(self.init.counters());
         let c = &self.counts;
+        let mut counters = self.gyro.counters(c.gyro_held);
         for (name, v) in [
-            ("gyro_held", c.gyro_held),
             ("quest.updates", c.quest),
             ("quest.tilt_updates", c.tilt),
             ("quest.degenerate", c.degenerate),
@@ -407,7 +372,8 @@ impl Filter for QuestFilter {
         ] {
             counters.push((name.to_owned(), v));
         }
-        RunSummary { samples: self.clock.count(), initialised_at: self.initialised_at, counters }
+        let (samples, initialised_at) = (self.gyro.samples(), self.gyro.initialised_at);
+        RunSummary { samples, initialised_at, counters }
     }
 
     fn state(&self) -> Result<FilterState, StateError> {

@@ -13,6 +13,7 @@ use std::collections::BTreeMap;
 use magyq_ekf::EkfState;
 use magyq_geometry::Frame;
 use magyq_state::{PartState, StateError};
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 /// Format version of [`FilterState`] this build writes and reads.
@@ -130,6 +131,53 @@ pub fn config_fingerprint<T: Serialize + ?Sized>(kind: &str, frame: Frame, spec:
         h = h.wrapping_mul(0x0000_0100_0000_01b3);
     }
     format!("{h:016x}")
+}
+
+/// One part entry saved from two memory structs side by side (every field of both at the top
+/// level): `shared`, of a building block several filters use, and the filter's `own`. The
+/// format is that of a single struct holding both sets of fields.
+pub(crate) fn merged_part<A: Serialize, B: Serialize>(
+    kind: &str,
+    shared: &A,
+    own: &B,
+) -> Result<PartState, StateError> {
+    let mut data = json_object(kind, shared)?;
+    data.extend(json_object(kind, own)?);
+    PartState::new(kind, 1, &data)
+}
+
+/// Splits an entry written by [`merged_part`]: the fields named in `shared_fields` make `A`,
+/// the others `B` (each struct refusing fields it does not know).
+pub(crate) fn split_part<A: DeserializeOwned, B: DeserializeOwned>(
+    slot: &str,
+    part: Option<&PartState>,
+    kind: &str,
+    shared_fields: &[&str],
+) -> Result<(A, B), StateError> {
+    let mut own: serde_json::Map<String, serde_json::Value> =
+        magyq_state::load(slot, part, kind, 1)?;
+    let mut shared = serde_json::Map::new();
+    for key in shared_fields {
+        if let Some((k, v)) = own.remove_entry(*key) {
+            shared.insert(k, v);
+        }
+    }
+    let invalid = |e: serde_json::Error| StateError::invalid(slot, e.to_string());
+    let a = serde_json::from_value(shared.into()).map_err(invalid)?;
+    let b = serde_json::from_value(own.into()).map_err(invalid)?;
+    Ok((a, b))
+}
+
+/// `value` as a JSON object (every memory struct is one).
+fn json_object<T: Serialize>(
+    kind: &str,
+    value: &T,
+) -> Result<serde_json::Map<String, serde_json::Value>, StateError> {
+    match serde_json::to_value(value) {
+        Ok(serde_json::Value::Object(m)) => Ok(m),
+        Ok(other) => Err(StateError::invalid(kind, format!("memory is not a struct: {other}"))),
+        Err(e) => Err(StateError::invalid(kind, format!("cannot save: {e}"))),
+    }
 }
 
 /// Restores with `apply`, and on an error puts back the state `before` (taken by the caller

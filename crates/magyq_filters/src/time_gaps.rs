@@ -63,12 +63,9 @@ impl TimeGapSpec {
             GapPolicy::Fail => None,
             GapPolicy::Reinitialise => Some(copy_spec(spec)?),
         };
-        Ok(Box::new(GapGuard {
-            inner: filter,
-            rebuild,
-            ctx: ctx.clone(),
-            max_s: self.max_s,
+        let m = GapMemory {
             max_ns: (self.max_s * 1e9).round() as i64,
+            reinitialise: rebuild.is_some(),
             prev_t_ns: None,
             samples: 0,
             offset: 0,
@@ -77,7 +74,8 @@ impl TimeGapSpec {
             gaps: 0,
             waiting_after_gap: false,
             without_estimate: 0,
-        }))
+        };
+        Ok(Box::new(GapGuard { inner: filter, rebuild, ctx: ctx.clone(), max_s: self.max_s, m }))
     }
 }
 
@@ -102,7 +100,19 @@ struct GapGuard {
     rebuild: Option<Box<dyn FilterSpec>>,
     ctx: BuildContext,
     max_s: f64,
+    /// Everything it keeps from one sample to the next (its saved state).
+    m: GapMemory,
+}
+
+/// Slot and kind of the guard's memory in a state.
+const GAPS: &str = "time_gaps";
+
+/// The memory of a [`GapGuard`], with its limit and policy (checked on restore).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GapMemory {
     max_ns: i64,
+    reinitialise: bool,
     prev_t_ns: Option<i64>,
     /// Samples seen.
     samples: u64,
@@ -110,25 +120,6 @@ struct GapGuard {
     offset: u64,
     first_initialised_at: Option<u64>,
     /// Counters of the instances replaced at gaps, summed by name.
-    earlier: Vec<(String, u64)>,
-    gaps: u64,
-    waiting_after_gap: bool,
-    without_estimate: u64,
-}
-
-/// Slot and kind of the guard's memory in a state.
-const GAPS: &str = "time_gaps";
-
-/// The memory of a [`GapGuard`], with its limit and policy (checked on restore).
-#[derive(Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct GapMemory {
-    max_ns: i64,
-    reinitialise: bool,
-    prev_t_ns: Option<i64>,
-    samples: u64,
-    offset: u64,
-    first_initialised_at: Option<u64>,
     earlier: Vec<(String, u64)>,
     gaps: u64,
     waiting_after_gap: bool,
@@ -144,18 +135,19 @@ impl GapGuard {
         let Some(spec) = &self.rebuild else { return Ok(()) };
         let fresh = spec.build(&self.ctx, &KeyPath::new("filter")).map_err(spec_error)?;
         let old = std::mem::replace(&mut self.inner, fresh).summary();
-        if self.first_initialised_at.is_none() {
-            self.first_initialised_at = old.initialised_at.map(|i| i + self.offset);
+        let m = &mut self.m;
+        if m.first_initialised_at.is_none() {
+            m.first_initialised_at = old.initialised_at.map(|i| i + m.offset);
         }
         for (name, v) in old.counters {
-            match self.earlier.iter_mut().find(|(n, _)| *n == name) {
+            match m.earlier.iter_mut().find(|(n, _)| *n == name) {
                 Some((_, total)) => *total += v,
-                None => self.earlier.push((name, v)),
+                None => m.earlier.push((name, v)),
             }
         }
-        self.offset = self.samples;
-        self.gaps += 1;
-        self.waiting_after_gap = true;
+        m.offset = m.samples;
+        m.gaps += 1;
+        m.waiting_after_gap = true;
         Ok(())
     }
 }
@@ -170,9 +162,9 @@ impl Filter for GapGuard {
     }
 
     fn step(&mut self, sample: &ImuSample) -> Result<Estimate, FilterError> {
-        let index = self.samples;
-        if let Some(t_prev_ns) = self.prev_t_ns
-            && sample.t_ns.saturating_sub(t_prev_ns) > self.max_ns
+        let index = self.m.samples;
+        if let Some(t_prev_ns) = self.m.prev_t_ns
+            && sample.t_ns.saturating_sub(t_prev_ns) > self.m.max_ns
         {
             if self.rebuild.is_none() {
                 return Err(FilterError::TimeGap {
@@ -184,15 +176,16 @@ impl Filter for GapGuard {
             }
             self.restart(|e| FilterError::Init(format!("sample {index}: after a time gap: {e}")))?;
         }
-        let offset = self.offset;
+        let offset = self.m.offset;
         let est = self.inner.step(sample).map_err(|e| e.with_index_offset(offset))?;
-        self.prev_t_ns = Some(sample.t_ns);
-        self.samples += 1;
-        if self.waiting_after_gap {
+        let m = &mut self.m;
+        m.prev_t_ns = Some(sample.t_ns);
+        m.samples += 1;
+        if m.waiting_after_gap {
             if est.q_nav_from_body.is_some() {
-                self.waiting_after_gap = false;
+                m.waiting_after_gap = false;
             } else {
-                self.without_estimate += 1;
+                m.without_estimate += 1;
             }
         }
         Ok(est)
@@ -204,16 +197,17 @@ impl Filter for GapGuard {
 
     fn summary(&self) -> RunSummary {
         let mut s = self.inner.summary();
-        s.samples += self.offset;
-        let now = s.initialised_at.map(|i| i + self.offset);
-        s.initialised_at = self.first_initialised_at.or(now);
+        let m = &self.m;
+        s.samples += m.offset;
+        let now = s.initialised_at.map(|i| i + m.offset);
+        s.initialised_at = m.first_initialised_at.or(now);
         for (name, v) in &mut s.counters {
-            if let Some((_, earlier)) = self.earlier.iter().find(|(n, _)| n == name) {
+            if let Some((_, earlier)) = m.earlier.iter().find(|(n, _)| n == name) {
                 *v += earlier;
             }
         }
-        s.counters.push(("time_gaps.reinitialised".to_owned(), self.gaps));
-        s.counters.push(("time_gaps.samples_without_estimate".to_owned(), self.without_estimate));
+        s.counters.push(("time_gaps.reinitialised".to_owned(), m.gaps));
+        s.counters.push(("time_gaps.samples_without_estimate".to_owned(), m.without_estimate));
         s
     }
 
@@ -227,22 +221,10 @@ impl Filter for GapGuard {
 
     fn state(&self) -> Result<FilterState, StateError> {
         let mut s = self.inner.state()?;
-        let m = GapMemory {
-            max_ns: self.max_ns,
-            reinitialise: self.rebuild.is_some(),
-            prev_t_ns: self.prev_t_ns,
-            samples: self.samples,
-            offset: self.offset,
-            first_initialised_at: self.first_initialised_at,
-            earlier: self.earlier.clone(),
-            gaps: self.gaps,
-            waiting_after_gap: self.waiting_after_gap,
-            without_estimate: self.without_estimate,
-        };
         if s.parts.contains_key(GAPS) {
             return Err(StateError::invalid(GAPS, "the filter uses this slot itself"));
         }
-        s.put(GAPS, Some(PartState::new(GAPS, 1, &m)?));
+        s.put(GAPS, Some(PartState::new(GAPS, 1, &self.m)?));
         Ok(s)
     }
 
@@ -251,24 +233,17 @@ impl Filter for GapGuard {
     fn restore(&mut self, state: &FilterState) -> Result<(), StateError> {
         let mut inner = state.clone();
         let m: GapMemory = magyq_state::load(GAPS, inner.parts.remove(GAPS).as_ref(), GAPS, 1)?;
-        if (m.max_ns, m.reinitialise) != (self.max_ns, self.rebuild.is_some()) {
+        if (m.max_ns, m.reinitialise) != (self.m.max_ns, self.m.reinitialise) {
             let reason = "time_gaps max_s or on_gap differs from the filter's config";
             return Err(StateError::invalid(GAPS, reason));
         }
         self.inner.restore(&inner)?;
-        self.prev_t_ns = m.prev_t_ns;
-        self.samples = m.samples;
-        self.offset = m.offset;
-        self.first_initialised_at = m.first_initialised_at;
-        self.earlier = m.earlier;
-        self.gaps = m.gaps;
-        self.waiting_after_gap = m.waiting_after_gap;
-        self.without_estimate = m.without_estimate;
+        self.m = m;
         Ok(())
     }
 
     fn why_not_initialised(&self) -> Option<String> {
         // estimates before a gap are a result; the uninitialised tail is counted
-        if self.first_initialised_at.is_some() { None } else { self.inner.why_not_initialised() }
+        if self.m.first_initialised_at.is_some() { None } else { self.inner.why_not_initialised() }
     }
 }

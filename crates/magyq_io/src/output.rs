@@ -7,7 +7,7 @@ use magyq_geometry::{Frame, Quat};
 use crate::error::IoError;
 use crate::estimate_csv::{EstimateCsvHeader, EstimateCsvWriter};
 #[cfg(feature = "mcap")]
-use crate::mcap_out::{EstimateMcapWriter, McapOutputHeader};
+use crate::mcap_out::EstimateMcapWriter;
 use crate::publish::Staged;
 use crate::record::Record;
 
@@ -120,16 +120,6 @@ pub fn create_output(path: &Path, h: &OutputHeader<'_>) -> Result<Box<dyn Estima
             });
         }
         #[cfg(feature = "mcap")]
-        OutputFormat::Mcap => {
-            let header = McapOutputHeader {
-                version: h.version,
-                filter: h.filter,
-                frame: h.frame,
-                diagnostic_names: h.diagnostic_names,
-                config_toml: h.config_toml,
-                input: h.input,
-            };
-            Box::new(EstimateMcapWriter::create(path, &header)?)
-        }
+        OutputFormat::Mcap => Box::new(EstimateMcapWriter::create(path, h)?),
     })
 }

@@ -245,6 +245,14 @@ pub fn stage_bytes(target: &Path, bytes: &[u8]) -> Result<Staged, IoError> {
     Staged::from_temp(tmp, target)
 }
 
+/// Writes `bytes` to `target` through a temporary file in the same folder (mode 0644 on
+/// Unix), renamed onto it: a failed write never leaves a half-written file where a good one
+/// was. The one atomic write of single files; several outputs of a run are staged and
+/// published together ([`OutputSet`]).
+pub fn write_atomic(target: &Path, bytes: &[u8]) -> Result<(), IoError> {
+    stage_bytes(target, bytes)?.publish()
+}
+
 /// Which file a path is: its canonical path (for a file that does not exist yet, the canonical
 /// folder joined with the name) and, on Unix, the device and inode of an existing file.
 #[derive(Debug, Clone)]
@@ -454,6 +462,30 @@ mod tests {
     /// The error of `r`, or a test failure when it succeeded.
     fn error<T>(r: Result<T, IoError>) -> Result<IoError, Box<dyn std::error::Error>> {
         r.err().ok_or_else(|| "expected an error".into())
+    }
+
+    #[test]
+    fn write_atomic_replaces_the_file_or_leaves_it_and_no_temporary() -> R {
+        let dir = tempfile::tempdir()?;
+        let p = dir.path().join("a.md");
+        write(&p, b"old")?;
+        write_atomic(&p, b"new")?;
+        assert_eq!(std::fs::read_to_string(&p)?, "new");
+        assert_eq!(names(dir.path())?, ["a.md"]);
+        // a target that cannot be replaced (a folder with a file in it): an error naming it,
+        // the folder as it was, no temporary left
+        let busy = dir.path().join("busy");
+        std::fs::create_dir(&busy)?;
+        write(&busy.join("keep"), b"kept")?;
+        let e = error(write_atomic(&busy, b"new"))?;
+        assert!(matches!(&e, IoError::Publish { path, .. } if *path == busy), "{e}");
+        assert_eq!(std::fs::read_to_string(busy.join("keep"))?, "kept");
+        assert_eq!(names(dir.path())?, ["a.md", "busy"]);
+        // no folder to write in: nothing created
+        let e = error(write_atomic(&dir.path().join("no/such.md"), b"x"))?;
+        assert!(matches!(e, IoError::Write { .. }), "{e}");
+        assert_eq!(names(dir.path())?, ["a.md", "busy"]);
+        Ok(())
     }
 
     #[test]

@@ -3,6 +3,8 @@
 use magyq_geometry::{Frame, Quat};
 use magyq_sensors::ImuSample;
 
+use crate::error::IoError;
+
 /// Reference attitude of one sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Truth {
@@ -24,4 +26,25 @@ pub struct Record {
     pub sample: ImuSample,
     /// Reference attitude, `None` when the source has none.
     pub truth: Option<Truth>,
+}
+
+/// A reader of records one at a time, whose stream ends at the end of its input or at its first
+/// error (the item after an error is `None`).
+pub(crate) trait RecordRows {
+    /// Reads and converts the next record; `Ok(None)` at the end of the input.
+    fn read_record(&mut self) -> Result<Option<Record>, IoError>;
+    /// The flag set once the stream has ended.
+    fn ended(&mut self) -> &mut bool;
+
+    /// The stream's next item: a record, an error (ending it), or `None` at its end.
+    fn next_record(&mut self) -> Option<Result<Record, IoError>> {
+        if *self.ended() {
+            return None;
+        }
+        let r = self.read_record().transpose();
+        if !matches!(r, Some(Ok(_))) {
+            *self.ended() = true;
+        }
+        r
+    }
 }

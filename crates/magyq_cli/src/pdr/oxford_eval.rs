@@ -117,9 +117,7 @@ pub(crate) fn run(args: &EvalArgs) -> Result<(), CliError> {
 }
 
 fn write(path: &PathBuf, bytes: &[u8]) -> Result<(), CliError> {
-    magyq_eval::write_atomic(Path::new(path), bytes)
-        .with_context(|| format!("{}: cannot write", path.display()))
-        .map_err(CliError::run)
+    magyq_eval::write_atomic(Path::new(path), bytes).map_err(CliError::run)
 }
 
 fn markdown(name: &str, rows: &[Row], folds: &[HeldOutFold]) -> String {

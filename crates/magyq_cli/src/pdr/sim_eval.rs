@@ -108,9 +108,7 @@ pub(crate) fn run(args: &PdrSimEvalArgs) -> Result<(), CliError> {
     let json_text = serde_json::to_string_pretty(&report).map_err(CliError::run)?;
     for (name, bytes) in [("sim_pdr.md", md.as_bytes()), ("sim_pdr.json", json_text.as_bytes())] {
         let p = args.out.join(name);
-        magyq_eval::write_atomic(&p, bytes)
-            .with_context(|| format!("{}: cannot write", p.display()))
-            .map_err(CliError::run)?;
+        magyq_eval::write_atomic(&p, bytes).map_err(CliError::run)?;
     }
     if !args.quiet {
         print!("{md}");

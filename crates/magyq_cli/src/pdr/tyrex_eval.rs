@@ -291,9 +291,7 @@ pub(crate) fn run(args: &EvalArgs) -> Result<(), CliError> {
     let json_path = args.out.join("tyrex_pdr.json");
     let json_text = serde_json::to_string_pretty(&report).map_err(CliError::run)?;
     for (p, b) in [(&md_path, md.as_bytes()), (&json_path, json_text.as_bytes())] {
-        magyq_eval::write_atomic(p, b)
-            .with_context(|| format!("{}: cannot write", p.display()))
-            .map_err(CliError::run)?;
+        magyq_eval::write_atomic(p, b).map_err(CliError::run)?;
     }
     if !args.quiet {
         print!("{md}");

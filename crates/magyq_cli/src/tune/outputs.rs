@@ -11,8 +11,7 @@ use crate::eval::Dataset;
 use crate::json_out::{is_stdout, write_json};
 
 fn write_text(path: &std::path::Path, text: &str) -> Result<(), CliError> {
-    magyq_eval::write_atomic(path, text.as_bytes())
-        .map_err(|e| CliError::run(anyhow::anyhow!("{}: cannot write: {e}", path.display())))
+    magyq_eval::write_atomic(path, text.as_bytes()).map_err(CliError::run)
 }
 
 /// Comment lines on top of tuned.toml.

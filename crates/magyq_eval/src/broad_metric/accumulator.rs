@@ -1,10 +1,11 @@
 //! [`BroadMetric`]: accumulates squared BROAD errors sample by sample.
 
-use magyq_geometry::{Frame, Quat, convert_q_nav_from_body, normalize};
+use magyq_geometry::{Frame, Quat};
 use magyq_io::Truth;
 
 use super::angles::error_angles;
 use super::score::BroadScore;
+use crate::scored::ScoredPairs;
 
 /// Running sums of the BROAD metric of one trial (no allocation per sample).
 #[derive(Debug, Clone, Default)]
@@ -12,9 +13,7 @@ pub struct BroadMetric {
     sum_sq_total: f64,
     sum_sq_heading: f64,
     sum_sq_inclination: f64,
-    n_scored: u64,
-    n_missing_truth: u64,
-    n_missing_estimate: u64,
+    counts: ScoredPairs,
 }
 
 impl BroadMetric {
@@ -30,43 +29,25 @@ impl BroadMetric {
     /// estimate counts as missing estimate. Otherwise the estimate is converted from `est_frame`
     /// into the truth frame, both are normalised and the squared error angles are summed.
     pub fn push(&mut self, q_est_nav_from_body: Option<&Quat>, est_frame: Frame, truth: &Truth) {
-        if !truth.scored {
-            return;
-        }
-        let Some(q_ref) = truth.q_nav_from_body.and_then(|q| normalize(&q).ok()) else {
-            self.n_missing_truth += 1;
-            return;
-        };
-        let q_est = q_est_nav_from_body
-            .and_then(|q| normalize(q).ok())
-            .map(|q| convert_q_nav_from_body(&q, est_frame, truth.frame));
-        let Some(q_est) = q_est else {
-            self.n_missing_estimate += 1;
+        let Some((q_est, q_ref)) = self.counts.pair(q_est_nav_from_body, est_frame, truth) else {
             return;
         };
         let e = error_angles(&q_est, &q_ref);
         self.sum_sq_total += e.total_rad * e.total_rad;
         self.sum_sq_heading += e.heading_rad * e.heading_rad;
         self.sum_sq_inclination += e.inclination_rad * e.inclination_rad;
-        self.n_scored += 1;
     }
 
     /// RMSEs in degrees and the sample counts so far.
     pub fn finish(&self) -> BroadScore {
-        let rmse_deg = |sum_sq: f64| {
-            if self.n_scored == 0 {
-                f64::NAN
-            } else {
-                (sum_sq / self.n_scored as f64).sqrt().to_degrees()
-            }
-        };
+        let rmse_deg = |sum_sq: f64| self.counts.mean(sum_sq).sqrt().to_degrees();
         BroadScore {
             total_rmse_deg: rmse_deg(self.sum_sq_total),
             heading_rmse_deg: rmse_deg(self.sum_sq_heading),
             inclination_rmse_deg: rmse_deg(self.sum_sq_inclination),
-            n_scored: self.n_scored,
-            n_missing_truth: self.n_missing_truth,
-            n_missing_estimate: self.n_missing_estimate,
+            n_scored: self.counts.scored,
+            n_missing_truth: self.counts.missing_truth,
+            n_missing_estimate: self.counts.missing_estimate,
         }
     }
 }

@@ -1,10 +1,11 @@
 //! [`TyrexMetric`]: running sums of the tyrex errors of one trial.
 
-use magyq_geometry::{Frame, Quat, convert_q_nav_from_body, euler_zyx_from_quat, normalize};
+use magyq_geometry::{Frame, Quat, euler_zyx_from_quat};
 use magyq_io::Truth;
 
 use super::score::TyrexScore;
 use crate::error_angles;
+use crate::scored::ScoredPairs;
 
 /// Running sums of the tyrex metric (no allocation per sample).
 #[derive(Debug, Clone, Default)]
@@ -13,9 +14,7 @@ pub struct TyrexMetric {
     sum_yaw: f64,
     sum_pitch: f64,
     sum_roll: f64,
-    n_scored: u64,
-    n_missing_truth: u64,
-    n_missing_estimate: u64,
+    counts: ScoredPairs,
 }
 
 /// |a − b| wrapped into [0, π].
@@ -32,18 +31,7 @@ impl TyrexMetric {
 
     /// Adds one sample; counting rules as [`crate::BroadMetric::push`].
     pub fn push(&mut self, q_est_nav_from_body: Option<&Quat>, est_frame: Frame, truth: &Truth) {
-        if !truth.scored {
-            return;
-        }
-        let Some(q_ref) = truth.q_nav_from_body.and_then(|q| normalize(&q).ok()) else {
-            self.n_missing_truth += 1;
-            return;
-        };
-        let q_est = q_est_nav_from_body
-            .and_then(|q| normalize(q).ok())
-            .map(|q| convert_q_nav_from_body(&q, est_frame, truth.frame));
-        let Some(q_est) = q_est else {
-            self.n_missing_estimate += 1;
+        let Some((q_est, q_ref)) = self.counts.pair(q_est_nav_from_body, est_frame, truth) else {
             return;
         };
         // acos(2c² − 1) = 2·acos(|c|) with c = ⟨q_est, q_ref⟩ = e_w: the total error angle.
@@ -52,22 +40,19 @@ impl TyrexMetric {
         self.sum_yaw += angle_diff(e.yaw_rad, r.yaw_rad);
         self.sum_pitch += (e.pitch_rad - r.pitch_rad).abs();
         self.sum_roll += angle_diff(e.roll_rad, r.roll_rad);
-        self.n_scored += 1;
     }
 
     /// Mean errors in degrees and the sample counts so far.
     pub fn finish(&self) -> TyrexScore {
-        let mean_deg = |sum: f64| {
-            if self.n_scored == 0 { f64::NAN } else { (sum / self.n_scored as f64).to_degrees() }
-        };
+        let mean_deg = |sum: f64| self.counts.mean(sum).to_degrees();
         TyrexScore {
             mean_angle_deg: mean_deg(self.sum_angle),
             mean_yaw_deg: mean_deg(self.sum_yaw),
             mean_pitch_deg: mean_deg(self.sum_pitch),
             mean_roll_deg: mean_deg(self.sum_roll),
-            n_scored: self.n_scored,
-            n_missing_truth: self.n_missing_truth,
-            n_missing_estimate: self.n_missing_estimate,
+            n_scored: self.counts.scored,
+            n_missing_truth: self.counts.missing_truth,
+            n_missing_estimate: self.counts.missing_estimate,
         }
     }
 }
@@ -76,7 +61,7 @@ impl TyrexMetric {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
-    use magyq_geometry::{EulerZyx, quat, quat_from_euler_zyx};
+    use magyq_geometry::{EulerZyx, convert_q_nav_from_body, quat, quat_from_euler_zyx};
 
     fn truth(q: Option<Quat>, scored: bool) -> Truth {
         Truth { q_nav_from_body: q, frame: Frame::Enu, scored }

@@ -5,7 +5,7 @@
 use magyq_geometry::{Frame, Quat, normalize, quat_mul};
 use magyq_sensors::{ImuSample, InitSpec, SensorNeed};
 use magyq_spec::{KeyPath, SpecError};
-use magyq_state::{PartState, StateError};
+use magyq_state::StateError;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
@@ -13,7 +13,9 @@ use super::{InitMode, InputPolicy, Starter, UpdateInputs, q_nav_from_e};
 use crate::clock::SampleClock;
 use crate::config::BuildContext;
 use crate::diagnostics::{Diagnostics, DiagnosticsBuilder, Slot};
-use crate::state::{FilterState, config_fingerprint, restore_or_roll_back};
+use crate::state::{
+    FilterState, config_fingerprint, merged_part, restore_or_roll_back, split_part,
+};
 use crate::{Estimate, Filter, FilterError, RunSummary};
 
 /// The correction of a complementary filter: from the attitude q_e_from_body, the sample's
@@ -90,7 +92,8 @@ impl<C: Correction> Complementary<C> {
         spec: &S,
         correction: impl FnOnce(&mut DiagnosticsBuilder) -> C,
     ) -> Result<Self, SpecError> {
-        let starter = Starter::build(shell.init, shell.static_window, shell.use_magnetometer, path)?;
+        let starter =
+            Starter::build(shell.init, shell.static_window, shell.use_magnetometer, path)?;
         let mut b = DiagnosticsBuilder::new();
         let initialised_slot = b.slot("initialised", 0.0);
         let magnetometer_used = b.slot("magnetometer_used", 0.0);
@@ -132,25 +135,15 @@ impl<C: Correction> Complementary<C> {
             initialised_at: self.initialised_at,
             diag: self.diag.values().to_vec(),
         };
-        let mut data = json_object(&shell)?;
-        data.extend(json_object(&self.correction.memory())?);
-        s.put("filter", Some(PartState::new(C::KIND, 1, &data)?));
+        let own = self.correction.memory();
+        s.put("filter", Some(merged_part(C::KIND, &shell, &own)?));
         Ok(s)
     }
 
     fn restore_parts(&mut self, s: &FilterState) -> Result<(), StateError> {
         let mut parts = s.reader();
-        let mut data: serde_json::Map<String, serde_json::Value> =
-            magyq_state::load("filter", parts.take("filter"), C::KIND, 1)?;
-        let mut shell = serde_json::Map::new();
-        for key in SHELL_FIELDS {
-            if let Some((k, v)) = data.remove_entry(key) {
-                shell.insert(k, v);
-            }
-        }
-        let invalid = |e: serde_json::Error| StateError::invalid("filter", e.to_string());
-        let m: ShellMemory = serde_json::from_value(shell.into()).map_err(invalid)?;
-        let own: C::Memory = serde_json::from_value(data.into()).map_err(invalid)?;
+        let (m, own): (ShellMemory, C::Memory) =
+            split_part("filter", parts.take("filter"), C::KIND, &SHELL_FIELDS)?;
         self.diag.restore("filter", &m.diag)?;
         self.starter.restore_from(&mut parts)?;
         self.policy.restore_from(&mut parts)?;
@@ -160,17 +153,6 @@ impl<C: Correction> Complementary<C> {
         self.q_e = m.q_e;
         self.initialised_at = m.initialised_at;
         Ok(())
-    }
-}
-
-/// `value` as a JSON object (every memory struct is one).
-fn json_object<T: Serialize>(
-    value: &T,
-) -> Result<serde_json::Map<String, serde_json::Value>, StateError> {
-    match serde_json::to_value(value) {
-        Ok(serde_json::Value::Object(m)) => Ok(m),
-        Ok(other) => Err(StateError::invalid("filter", format!("memory is not a struct: {other}"))),
-        Err(e) => Err(StateError::invalid("filter", format!("cannot save: {e}"))),
     }
 }
 

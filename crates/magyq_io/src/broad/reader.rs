@@ -8,7 +8,7 @@ use super::row::{RowValues, movement, parse_error, parse_fields, time_ns, to_rec
 use crate::error::IoError;
 use crate::lines::{Line, LineSource};
 use crate::preamble::{Preamble, read_preamble};
-use crate::record::Record;
+use crate::record::{Record, RecordRows};
 use crate::stats::ReaderStats;
 
 /// Streaming reader of a BROAD `*.csv` / `*.csv.gz` file, one [`Record`] per data row.
@@ -70,8 +70,13 @@ impl BroadReader {
     pub fn stats(&self) -> ReaderStats {
         self.stats
     }
+}
 
-    /// Reads and converts the next row; `Ok(None)` at end of file.
+impl RecordRows for BroadReader {
+    fn ended(&mut self) -> &mut bool {
+        &mut self.done
+    }
+
     fn read_record(&mut self) -> Result<Option<Record>, IoError> {
         let Some(Line { path, number: line, text, .. }) = self.src.next_located()? else {
             return Ok(None);
@@ -104,15 +109,8 @@ impl BroadReader {
 impl Iterator for BroadReader {
     type Item = Result<Record, IoError>;
 
+    /// The next record; the stream ends at the end of the file or at its first error.
     fn next(&mut self) -> Option<Self::Item> {
-        if self.done {
-            return None;
-        }
-        // End and errors end the stream.
-        let r = self.read_record().transpose();
-        if !matches!(r, Some(Ok(_))) {
-            self.done = true;
-        }
-        r
+        self.next_record()
     }
 }

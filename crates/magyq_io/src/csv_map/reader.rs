@@ -11,7 +11,7 @@ use super::row::{Conversion, Values, parse_time_ns, parse_value};
 use super::spec::CsvMapping;
 use crate::error::IoError;
 use crate::lines::{LineSource, is_gzip_name};
-use crate::record::Record;
+use crate::record::{Record, RecordRows};
 use crate::score_mask::ScoreMask;
 use crate::spreadsheet::parse_reason;
 use crate::stats::ReaderStats;
@@ -139,6 +139,12 @@ impl MappedCsvReader {
     pub fn layout(&self) -> &str {
         &self.layout
     }
+}
+
+impl RecordRows for MappedCsvReader {
+    fn ended(&mut self) -> &mut bool {
+        &mut self.done
+    }
 
     fn read_record(&mut self) -> Result<Option<Record>, IoError> {
         let (line, t_ns) = loop {
@@ -256,14 +262,8 @@ impl RowCtx<'_> {
 impl Iterator for MappedCsvReader {
     type Item = Result<Record, IoError>;
 
+    /// The next record; the stream ends at the end of the file or at its first error.
     fn next(&mut self) -> Option<Self::Item> {
-        if self.done {
-            return None;
-        }
-        let r = self.read_record().transpose();
-        if !matches!(r, Some(Ok(_))) {
-            self.done = true;
-        }
-        r
+        self.next_record()
     }
 }

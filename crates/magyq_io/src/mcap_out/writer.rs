@@ -4,29 +4,16 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use magyq_geometry::{Frame, Quat};
+use magyq_geometry::Quat;
 
 use super::file::{FilterTopics, McapFile, meta};
 use crate::error::IoError;
 use crate::publish::Staged;
 use crate::record::Record;
 
-/// What the output states about the run.
-#[derive(Debug, Clone, Copy)]
-pub struct McapOutputHeader<'a> {
-    /// magyq version.
-    pub version: &'a str,
-    /// Filter name.
-    pub filter: &'a str,
-    /// Navigation frame of the estimates (also the Foxglove parent frame id).
-    pub frame: Frame,
-    /// `Filter::diagnostic_names`, one per diagnostics value.
-    pub diagnostic_names: &'a [String],
-    /// The effective config as TOML.
-    pub config_toml: Option<&'a str>,
-    /// Description of the input.
-    pub input: &'a str,
-}
+/// What the output states about the run: the header every estimate output takes (the frame is
+/// also the Foxglove parent frame id).
+pub type McapOutputHeader<'a> = crate::output::OutputHeader<'a>;
 
 /// Writer of the single-filter MCAP output (JSON channels, zstd chunks), through a temporary
 /// file renamed onto the target by [`Self::finish`]; dropping it without `finish` leaves the

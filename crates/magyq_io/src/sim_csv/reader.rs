@@ -11,7 +11,7 @@ use crate::error::IoError;
 use crate::input::RecordSource;
 use crate::lines::{Line, LineSource};
 use crate::preamble::{Preamble, read_preamble};
-use crate::record::{Record, Truth};
+use crate::record::{Record, RecordRows, Truth};
 use crate::stats::ReaderStats;
 
 const N: usize = SIM_CSV_COLUMNS.len();
@@ -105,6 +105,12 @@ impl SimCsvReader {
     pub fn extras(&self) -> SimCsvExtras {
         self.extras
     }
+}
+
+impl RecordRows for SimCsvReader {
+    fn ended(&mut self) -> &mut bool {
+        &mut self.done
+    }
 
     fn read_record(&mut self) -> Result<Option<Record>, IoError> {
         let Some(Line { path, number: line, text, .. }) = self.src.next_located()? else {
@@ -173,16 +179,9 @@ impl SimCsvReader {
 impl Iterator for SimCsvReader {
     type Item = Result<Record, IoError>;
 
+    /// The next record; the stream ends at the end of the file or at its first error.
     fn next(&mut self) -> Option<Self::Item> {
-        if self.done {
-            return None;
-        }
-        // End and errors end the stream.
-        let r = self.read_record().transpose();
-        if !matches!(r, Some(Ok(_))) {
-            self.done = true;
-        }
-        r
+        self.next_record()
     }
 }
 
