@@ -6,21 +6,22 @@
 //! pitch angles are corrected"): optional here (`gravity_only_tilt`).
 
 use magyq_geometry::{
-    Frame, Quat, conj, gyro_quaternion, h2, normalize, quat_from_rotation_vector, quat_mul,
+    Frame, Quat, conj, h2, normalize, quat_from_rotation_vector, quat_mul,
     rotation_vector_from_quat,
 };
 use magyq_process::GyroSample;
 use magyq_sensors::{
     AccelerationFieldSpec, Detector, DetectorInput, DetectorSpec, FieldState, ImuSample, InitSpec,
-    MagneticFieldSpec, SensorNeed, StaticInitializer,
+    MagneticFieldSpec, SensorNeed,
 };
 use magyq_spec::{KeyPath, SpecError, finite_each, non_negative, positive};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use crate::clock::{SampleClock, SanitizeCounts};
 use crate::config::{BuildContext, FilterSpec};
-use crate::init::{initial_attitude, static_triad_needs};
+use crate::diagnostics::{DetectorSlots, Diagnostics, DiagnosticsBuilder, Slot};
+use crate::gyro_integration::GyroIntegration;
+use crate::init::static_triad_needs;
 use crate::quest_solver::{Observation, QuestError, quest};
 use crate::state::{FilterState, config_fingerprint, restore_or_roll_back};
 use crate::{Estimate, Filter, FilterError, RunSummary};
@@ -107,15 +108,31 @@ pub mod correction {
     pub const TILT: f64 = 2.0;
 }
 
-const DIAG_NAMES: [&str; 7] = [
-    "initialised",
-    "det.mag.in_period",
-    "det.mag.earth_reference",
-    "det.acc.in_period",
-    "det.acc.earth_reference",
-    "quest.correction",
-    "quest.loss",
-];
+/// Handles of the QUEST filter's diagnostics.
+#[derive(Debug, Clone, Copy)]
+struct QuestSlots {
+    initialised: Slot,
+    mag: DetectorSlots,
+    acc: DetectorSlots,
+    correction: Slot,
+    loss: Slot,
+}
+
+impl QuestSlots {
+    /// `initialised`, `det.{mag,acc}.{in_period,earth_reference}`, `quest.correction`,
+    /// `quest.loss`; NaN until the first step.
+    fn declare() -> (Self, Diagnostics) {
+        let mut b = DiagnosticsBuilder::new();
+        let slots = Self {
+            initialised: b.slot("initialised", f64::NAN),
+            mag: DetectorSlots::declare(&mut b, "mag", false),
+            acc: DetectorSlots::declare(&mut b, "acc", false),
+            correction: b.slot("quest.correction", f64::NAN),
+            loss: b.slot("quest.loss", f64::NAN),
+        };
+        (slots, b.build())
+    }
+}
 
 impl magyq_spec::Kind for QuestSpec {
     const KIND: &'static str = "quest";
@@ -140,27 +157,22 @@ impl FilterSpec for QuestSpec {
         }
         non_negative(path, "max_dip_error_deg", self.max_dip_error_deg)?;
         let det = path.key("detectors");
+        let (slots, diag) = QuestSlots::declare();
+        let (bias, from_window) = (&self.gyro_bias_rad_s, self.bias_from_static_window);
         Ok(Box::new(QuestFilter {
             name: ctx.name.clone(),
             frame: ctx.frame,
-            init: self.init.build(&path.key("init"))?,
+            gyro: GyroIntegration::build(&self.init, from_window, bias, path)?,
             mag_detector: self.detectors.mag.build(&det.key("mag"))?,
             acc_detector: self.detectors.acc.build(&det.key("acc"))?,
-            bias_from_window: self.bias_from_static_window,
             gyro_sample: self.gyro_sample,
-            bias_b: Vector3::from(self.gyro_bias_rad_s),
             weights: (self.acc_weight, self.mag_weight),
             gain: self.correction_gain,
             tilt: self.gravity_only_tilt,
             max_dip_error_rad: self.max_dip_error_deg.to_radians(),
-            clock: SampleClock::default(),
-            bad: SanitizeCounts::default(),
-            q: None,
-            initialised_at: None,
-            last_gyro_b: None,
             counts: Counts::default(),
-            diag_names: DIAG_NAMES.iter().map(|s| (*s).to_owned()).collect(),
-            diag: vec![f64::NAN; DIAG_NAMES.len()],
+            slots,
+            diag,
             config: config_fingerprint("quest", ctx.frame, self),
         }))
     }
@@ -179,31 +191,24 @@ struct Counts {
 pub struct QuestFilter {
     name: String,
     frame: Frame,
-    init: StaticInitializer,
+    gyro: GyroIntegration,
     mag_detector: Box<dyn Detector>,
     acc_detector: Box<dyn Detector>,
-    bias_from_window: bool,
     gyro_sample: GyroSample,
-    bias_b: Vector3<f64>,
     weights: (f64, f64),
     gain: f64,
     tilt: bool,
     max_dip_error_rad: f64,
-    clock: SampleClock,
-    bad: SanitizeCounts,
-    q: Option<Quat>,
-    initialised_at: Option<u64>,
-    last_gyro_b: Option<Vector3<f64>>,
     counts: Counts,
-    diag_names: Vec<String>,
-    diag: Vec<f64>,
+    slots: QuestSlots,
+    diag: Diagnostics,
     /// Fingerprint of the config, checked when a state is restored.
     config: String,
 }
 
 impl std::fmt::Debug for QuestFilter {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("QuestFilter").field("name", &self.name).field("q", &self.q).finish()
+        f.debug_struct("QuestFilter").field("name", &self.name).field("q", &self.gyro.q).finish()
     }
 }
 
@@ -242,18 +247,7 @@ impl QuestFilter {
             GyroSample::Previous => previous.and_then(|p| p.gyro_b),
             GyroSample::Current => sample.gyro_b,
         };
-        let gyro = match reading {
-            Some(g) => {
-                self.last_gyro_b = Some(g);
-                g
-            }
-            None => {
-                self.counts.gyro_held += 1;
-                self.last_gyro_b.unwrap_or_else(Vector3::zeros)
-            }
-        };
-        normalize(&quat_mul(q, &gyro_quaternion(&(gyro - self.bias_b), dt_s)))
-            .map_err(|e| FilterError::Numerical { index, reason: e.to_string() })
+        self.gyro.propagate(q, reading, dt_s, index, &mut self.counts.gyro_held)
     }
 
     /// The corrected attitude and the correction code / QUEST loss of this epoch.
@@ -318,24 +312,19 @@ impl Filter for QuestFilter {
     }
 
     fn step(&mut self, raw: &ImuSample) -> Result<Estimate, FilterError> {
-        let sample = self.bad.sanitize(raw);
-        let (index, dt_s, previous) = self.clock.advance(&sample)?;
+        let (sample, index, dt_s, previous) = self.gyro.clock(raw)?;
         let zero = Vector3::zeros();
-        match self.q {
+        match self.gyro.q {
             None => {
-                let window =
-                    self.init.push(index, &sample).map_err(|e| FilterError::Init(e.to_string()))?;
-                if let Some(w) = window {
-                    let q0 = initial_attitude(&w, self.frame, index)?;
-                    if self.bias_from_window && w.from_rest {
-                        self.bias_b = w.gyro_mean_b;
-                    }
+                if let Some((q0, w)) = self.gyro.start(index, &sample, self.frame)? {
                     self.mag_detector.on_initialised(&q0, &w, self.frame);
                     self.acc_detector.on_initialised(&q0, &w, self.frame);
-                    self.q = Some(q0);
-                    self.initialised_at = Some(index);
                 }
-                self.diag[1..].fill(f64::NAN);
+                let d = &mut self.diag;
+                self.slots.mag.fill(d, f64::NAN);
+                self.slots.acc.fill(d, f64::NAN);
+                d.set(self.slots.correction, f64::NAN);
+                d.set(self.slots.loss, f64::NAN);
             }
             Some(q) => {
                 let q = self.propagate(&q, &sample, previous, dt_s, index)?;
@@ -346,25 +335,19 @@ impl Filter for QuestFilter {
                 let (q, code, loss) = self.correct(q, &sample, &mag, &acc);
                 let q = normalize(&q)
                     .map_err(|e| FilterError::Numerical { index, reason: e.to_string() })?;
-                self.q = Some(q);
-                let flag = |b: bool| f64::from(u8::from(b));
-                self.diag[1] = flag(mag.in_period);
-                self.diag[2] = flag(mag.in_period && mag.earth_reference);
-                self.diag[3] = flag(acc.in_period);
-                self.diag[4] = flag(acc.in_period && acc.earth_reference);
-                self.diag[5] = code;
-                self.diag[6] = loss;
+                self.gyro.q = Some(q);
+                let d = &mut self.diag;
+                self.slots.mag.write(d, &mag);
+                self.slots.acc.write(d, &acc);
+                d.set(self.slots.correction, code);
+                d.set(self.slots.loss, loss);
             }
         }
-        self.diag[0] = if self.q.is_some() { 1.0 } else { 0.0 };
-        Ok(Estimate { t_ns: sample.t_ns, q_nav_from_body: self.q })
+        self.diag.set_flag(self.slots.initialised, self.gyro.q.is_some());
+        Ok(Estimate { t_ns: sample.t_ns, q_nav_from_body: self.gyro.q })
     }
 
-    fn diagnostic_names(&self) -> &[String] {
-        &self.diag_names
-    }
-
-    fn diagnostics(&self) -> &[f64] {
+    fn named_diagnostics(&self) -> &Diagnostics {
         &self.diag
     }
 
@@ -375,15 +358,13 @@ impl Filter for QuestFilter {
     }
 
     fn why_not_initialised(&self) -> Option<String> {
-        self.initialised_at.is_none().then(|| self.init.not_found_reason())
+        self.gyro.initialised_at.is_none().then(|| self.gyro.not_started_reason())
     }
 
     fn summary(&self) -> RunSummary {
-        let mut counters: Vec<(String, u64)> = self.bad.counters().into();
-        counters.extend(self.init.counters());
         let c = &self.counts;
+        let mut counters = self.gyro.counters(c.gyro_held);
         for (name, v) in [
-            ("gyro_held", c.gyro_held),
             ("quest.updates", c.quest),
             ("quest.tilt_updates", c.tilt),
             ("quest.degenerate", c.degenerate),
@@ -391,7 +372,8 @@ impl Filter for QuestFilter {
         ] {
             counters.push((name.to_owned(), v));
         }
-        RunSummary { samples: self.clock.count(), initialised_at: self.initialised_at, counters }
+        let (samples, initialised_at) = (self.gyro.samples(), self.gyro.initialised_at);
+        RunSummary { samples, initialised_at, counters }
     }
 
     fn state(&self) -> Result<FilterState, StateError> {
@@ -451,8 +433,8 @@ mod tests {
         let c = f.summary().counters;
         let get = |n: &str| c.iter().find(|(k, _)| k == n).map(|(_, v)| *v).unwrap();
         assert!(get("quest.updates") > 800, "{c:?}");
-        assert_eq!(f.diagnostics()[5], correction::QUEST);
-        assert!(f.diagnostics()[6].abs() < 1e-9);
+        assert_eq!(f.named_diagnostics().by_name("quest.correction"), Some(correction::QUEST));
+        assert!(f.named_diagnostics().by_name("quest.loss").unwrap().abs() < 1e-9);
     }
 
     #[test]
@@ -480,7 +462,7 @@ mod tests {
         assert!(yaw_drift > 0.02, "{e:?}");
         let g_err = angle(&(h2(&est.unwrap()) * rotate_inv(&q, &Vector3::z())), &Vector3::z());
         assert!(g_err < 1e-6, "{g_err}");
-        assert_eq!(f.diagnostics()[5], correction::TILT);
+        assert_eq!(f.named_diagnostics().by_name("quest.correction"), Some(correction::TILT));
     }
 
     #[test]
