@@ -6,8 +6,8 @@ use magyq_geometry::{Frame, Quat};
 use magyq_measurement::{BoxedMeasurement, MeasurementModelSpec};
 use magyq_process::{AttitudeProcess, InitialConditions, ProcessModelSpec};
 use magyq_sensors::{
-    Detector, DetectorInput, DetectorSpec, Epoch, FieldState, ImuSample, InitSpec, SensorNeed,
-    SinceReading, StaticInitializer, StepRecord,
+    Detector, DetectorInput, DetectorSpec, Epoch, FieldState, ImuSample, InitSpec, Propagation,
+    SensorNeed, SinceReading, StaticInitializer, blocks,
 };
 use magyq_spec::{KeyPath, SpecError, positive};
 use nalgebra::{DMatrix, Vector3};
@@ -186,11 +186,11 @@ struct GapTracker {
 }
 
 impl GapTracker {
-    /// Chains the epoch's propagation; a step without increment breaks the chain.
-    fn step(&mut self, chain: &mut Option<SinceReading>, step: Option<&StepRecord>) {
+    /// Chains the epoch's propagation; an epoch without one breaks the chain.
+    fn step(&mut self, chain: &mut Option<SinceReading>, step: Option<&Propagation>) {
         for c in [chain, &mut self.stale] {
             match (c.as_mut(), step) {
-                (Some(since), Some(step)) => since.push_record(step),
+                (Some(since), Some(step)) => since.push(step),
                 (Some(_), None) => *c = None,
                 (None, _) => {}
             }
@@ -344,7 +344,7 @@ impl EkfFilter {
         let diag_p = diag_names.len();
         diag_names.extend(layout.dx_names().into_iter().map(|n| format!("P.{n}")));
         let diag = vec![f64::NAN; diag_names.len()];
-        let accel_bias_offset = layout.block("accel_bias").map(|b| b.x_offset);
+        let accel_bias_offset = layout.block(blocks::ACCEL_BIAS).map(|b| b.x_offset);
         let p_scratch = vec![0.0; layout.dx_dim()];
         if spec.defer_covariance && !process.accumulates() {
             let reason = "the process model cannot defer its covariance propagation (only \
@@ -433,10 +433,9 @@ impl EkfFilter {
         };
         predicted
             .map_err(|e| FilterError::Numerical { index, reason: format!("propagation: {e}") })?;
-        self.process.record(epoch);
-        let step = StepRecord::of(epoch);
-        self.mag_gap.step(&mut epoch.mag_since, step.as_ref());
-        self.acc_gap.step(&mut epoch.acc_since, step.as_ref());
+        epoch.propagation = self.process.propagation();
+        self.mag_gap.step(&mut epoch.mag_since, epoch.propagation.as_ref());
+        self.acc_gap.step(&mut epoch.acc_since, epoch.propagation.as_ref());
         let q = self.process.q_nav_from_body(self.ekf.x());
         let b_a = accel_bias(self.ekf.x(), self.accel_bias_offset);
         let input =

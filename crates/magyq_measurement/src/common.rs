@@ -6,16 +6,8 @@ use magyq_geometry::{EulerZyx, Quat, h1, h2, h3, quat_from_euler_zyx, skew};
 use magyq_spec::{KeyPath, SpecError, gate, positive};
 use nalgebra::{Matrix3, Matrix3x4, Matrix4, Matrix4x3, Vector3, Vector4};
 
-/// State block names the models look for (spec Eq 26; same names as the MAGYQ process model).
-pub mod blocks {
-    /// Attitude q_b^n: `Quaternion` (additive, Eq 27), `RotationError` (multiplicative), or
-    /// `Vector` of 3 ZYX Euler angles (roll, pitch, yaw; rad).
-    pub const ATTITUDE: &str = "attitude";
-    /// Gyroscope quaternion bias b_qω (Eq 20), `Vector` of 4.
-    pub const GYRO_QUAT_BIAS: &str = "gyro_quat_bias";
-    /// Accelerometer bias b_a (Eq 13), `Vector` of 3, body frame, m/s².
-    pub const ACCEL_BIAS: &str = "accel_bias";
-}
+/// The state block names (one module for every crate, `magyq_sensors::blocks`).
+pub use magyq_sensors::blocks;
 
 /// How the attitude block's error state is defined.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -3,7 +3,7 @@
 //! §III-B, as an EKF measurement).
 //!
 //! The strapdown frame I follows the body with the filter's own one-step rotations q̂_ω
-//! (`Epoch::increment`): q_I_b ← q_I_b ⊗ q̂_ω. The specific force is rotated into I, low-pass
+//! (`Propagation::increment`): q_I_b ← q_I_b ⊗ q̂_ω. The specific force is rotated into I, low-pass
 //! filtered there (second-order Butterworth, time constant τ), and rotated back into the body
 //! frame: f̄_b = h2(q_I_b)ᵀ LP(h2(q_I_b) (y_a − b̂_a)). Gravity is constant in I, while the
 //! accelerations of a hand-held motion average out over τ (bounded velocity), so f̄_b is a
@@ -48,7 +48,6 @@ use crate::common::{
 };
 use crate::lowpass::Lowpass;
 use crate::spec::{BoxedMeasurement, MeasurementModelSpec};
-use crate::zero_rate::GYRO_BIAS_BLOCK;
 
 /// Φ is re-based at the latest when an entry reaches this, s (bounds its rounding).
 const PHI_REBASE_S: f64 = 100.0;
@@ -132,7 +131,7 @@ impl InertialGravitySpec {
             attitude: require_attitude(layout, path)?,
             accel_bias: optional_vector(layout, path, blocks::ACCEL_BIAS, 3)?.map(|(xo, _)| xo),
             gyro_bias: if self.gyro_bias_jacobian {
-                optional_vector(layout, path, GYRO_BIAS_BLOCK, 3)?
+                optional_vector(layout, path, blocks::GYRO_BIAS, 3)?
             } else {
                 None
             },
@@ -239,7 +238,8 @@ impl InertialGravity {
     fn advance(&mut self, ctx: &Epoch, x: &[f64]) {
         let consecutive = self.sequence.follows(ctx.index);
         let b_g = self.gyro_bias.map(|(xo, _)| vec3_at(x, xo));
-        match (consecutive, ctx.increment) {
+        let increment = ctx.propagation.as_ref().map(|p| p.increment);
+        match (consecutive, increment) {
             (true, Some(dq)) => {
                 if let (Some(b), Some(b_prev)) = (b_g, self.last_gyro_bias) {
                     let db = b - b_prev;
@@ -265,7 +265,7 @@ impl InertialGravity {
         }
         self.last_gyro_bias = b_g;
         let r_ib = h2(&self.q_i_from_body);
-        if consecutive && ctx.increment.is_some() && self.gyro_bias.is_some() {
+        if consecutive && increment.is_some() && self.gyro_bias.is_some() {
             self.phi_now += r_ib * ctx.dt_s;
             if self.phi_now.amax() > PHI_REBASE_S {
                 self.rebase_for_bias_change(&Vector3::zeros());

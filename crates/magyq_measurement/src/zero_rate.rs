@@ -17,13 +17,9 @@ use magyq_state::{PartState, StateError};
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::common::{EpochSequence, check_common, require_vector, vec3_at};
+use crate::common::{EpochSequence, blocks, check_common, require_vector, vec3_at};
 use crate::lowpass::Lowpass3;
 use crate::spec::{BoxedMeasurement, MeasurementModelSpec};
-
-/// Name of the rate-bias block this update corrects (`rotation_error_kinematics`,
-/// `quaternion_kinematics`, `euler_kinematics`).
-pub const GYRO_BIAS_BLOCK: &str = "gyro_bias";
 
 /// Spec of `kind = "zero_rate"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -77,16 +73,17 @@ impl ZeroRateSpec {
         positive(path, "sigma_density_rad_s_sqrt_s", self.sigma_density_rad_s_sqrt_s)?;
         non_negative(path, "update_interval_s", self.update_interval_s)?;
         check_common(path, self.chi2_gate, self.r_inflation)?;
-        let (bias_x, bias_dx) = require_vector(layout, path, GYRO_BIAS_BLOCK, 3).map_err(|e| {
-            SpecError::new(
-                e.path,
-                format!(
-                    "{}; `zero_rate` corrects a rate bias (MAGYQ's gyro quaternion bias is not \
+        let (bias_x, bias_dx) =
+            require_vector(layout, path, blocks::GYRO_BIAS, 3).map_err(|e| {
+                SpecError::new(
+                    e.path,
+                    format!(
+                        "{}; `zero_rate` corrects a rate bias (MAGYQ's gyro quaternion bias is not \
                      supported)",
-                    e.reason
-                ),
-            )
-        })?;
+                        e.reason
+                    ),
+                )
+            })?;
         Ok(ZeroRate {
             bias_x,
             bias_dx,

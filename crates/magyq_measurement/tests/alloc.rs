@@ -13,8 +13,8 @@ use magyq_measurement::{
     AguSpec, MaruSpec, MeasurementModelSpec, QsfAccelerationSpec, QsfMagneticSpec,
 };
 use magyq_sensors::{
-    AccelerationFieldSpec, Detector, DetectorInput, Epoch, ImuSample, MagneticFieldSpec,
-    SinceReading, StaticWindow,
+    AccelerationFieldSpec, Detector, DetectorInput, Epoch, GyroQuatBiasUsed, ImuSample,
+    MagneticFieldSpec, Propagation, SinceReading, StaticWindow,
 };
 use magyq_spec::KeyPath;
 use nalgebra::Vector3;
@@ -75,11 +75,12 @@ fn updates_and_detectors_do_not_allocate_per_sample() {
             dt_s: 0.01,
             sample,
             previous,
-            increment: Some(q_w),
-            accel_bias_before: Some(bias),
-            accel_bias_decay: Some(Vector3::repeat(1e-4)),
-            increment_bias_scale: None,
-            increment_bias: Some(Quat::zeros()),
+            propagation: Some(Propagation {
+                increment: q_w,
+                gyro_quat_bias: Some(GyroQuatBiasUsed { bias: Quat::zeros(), scale: 1.0 }),
+                accel_bias_decay: Some(Vector3::repeat(1e-4)),
+                dt_s: 0.01,
+            }),
             mag,
             acc,
             mag_since: None,
@@ -87,8 +88,9 @@ fn updates_and_detectors_do_not_allocate_per_sample() {
         };
         // as the pipeline does: chain this step into the previous readings, every other
         // magnetometer reading dropped (two-step gaps)
+        let step = epoch.propagation.unwrap();
         for s in [&mut mag_since, &mut acc_since].into_iter().flatten() {
-            assert!(s.push_step(&epoch));
+            s.push(&step);
         }
         if i % 2 == 1 {
             epoch.sample.mag_b_ut = None;

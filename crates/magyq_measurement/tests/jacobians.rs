@@ -26,7 +26,7 @@ use magyq_measurement::{
     qsf_acceleration_innovation_rotation_error, qsf_magnetic_innovation,
     qsf_magnetic_innovation_rotation_error, qsf_residual,
 };
-use magyq_sensors::{Epoch, FieldState, ImuSample, SinceReading};
+use magyq_sensors::{Epoch, FieldState, GyroQuatBiasUsed, ImuSample, Propagation, SinceReading};
 use magyq_spec::KeyPath;
 use nalgebra::{DMatrix, Matrix3, Vector3};
 use proptest::prelude::*;
@@ -159,15 +159,12 @@ fn gap(
         let s = 1.0 + 0.1 * i as f64; // jittered steps around Ts₀ = 3.5 ms
         let dt = 0.0035 * s;
         let q_w = magyq_geometry::normalize(&(gyro_quaternion(w, dt) - b_hat * s)).unwrap();
-        let epoch = Epoch {
-            dt_s: dt,
-            increment: Some(q_w),
-            increment_bias: Some(*b_hat),
-            increment_bias_scale: Some(s),
+        since.push(&Propagation {
+            increment: q_w,
+            gyro_quat_bias: Some(GyroQuatBiasUsed { bias: *b_hat, scale: s }),
             accel_bias_decay: Some(beta * dt),
-            ..Epoch::default()
-        };
-        assert!(since.push_step(&epoch));
+            dt_s: dt,
+        });
         steps.push((q_w, s));
     }
     (since, steps)

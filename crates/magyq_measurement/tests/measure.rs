@@ -15,7 +15,7 @@ use magyq_measurement::{
     maru_innovation, qsf_acceleration_innovation, qsf_acceleration_innovation_rotation_error,
     qsf_magnetic_innovation, qsf_magnetic_innovation_rotation_error,
 };
-use magyq_sensors::{Epoch, FieldState, ImuSample, SinceReading};
+use magyq_sensors::{Epoch, FieldState, GyroQuatBiasUsed, ImuSample, Propagation, SinceReading};
 use magyq_spec::KeyPath;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
@@ -42,14 +42,12 @@ fn b_qw() -> Quat {
 /// The previous reading, one propagation step (q̂_ω, b̂_qω, β·Ts = `decay`) back.
 fn since(reading: [f64; 3], state: &FieldState, decay: Option<[f64; 3]>) -> SinceReading {
     let mut s = SinceReading::new(reading.into(), 60_000_000, state, BIAS.into());
-    let step = Epoch {
-        dt_s: 0.01,
-        increment: Some(q_w()),
-        increment_bias: Some(b_qw()),
+    s.push(&Propagation {
+        increment: q_w(),
+        gyro_quat_bias: Some(GyroQuatBiasUsed { bias: b_qw(), scale: 1.0 }),
         accel_bias_decay: decay.map(Vector3::from),
-        ..Epoch::default()
-    };
-    assert!(s.push_step(&step));
+        dt_s: 0.01,
+    });
     s
 }
 
@@ -77,11 +75,12 @@ fn epoch() -> Epoch {
         dt_s: 0.01,
         sample: sample(70_000_000, ACC_NOW, MAG_NOW),
         previous: Some(sample(60_000_000, ACC_PREV, MAG_PREV)),
-        increment: Some(q_w()),
-        accel_bias_before: Some(BIAS.into()),
-        accel_bias_decay: Some(DECAY.into()),
-        increment_bias_scale: None,
-        increment_bias: Some(b_qw()),
+        propagation: Some(Propagation {
+            increment: q_w(),
+            gyro_quat_bias: Some(GyroQuatBiasUsed { bias: b_qw(), scale: 1.0 }),
+            accel_bias_decay: Some(DECAY.into()),
+            dt_s: 0.01,
+        }),
         mag,
         acc,
         mag_since: Some(since(MAG_PREV, &mag, None)),
@@ -421,8 +420,7 @@ fn gyro_noise_with_a_bad_time_step_is_an_error() {
     let e = with(|e| {
         let s = since_mut(&mut e.mag_since);
         *s = SinceReading::new(s.reading, s.t_ns, &e.mag, s.accel_bias_b);
-        let step = Epoch { dt_s: f64::NAN, increment: Some(q_w()), ..Epoch::default() };
-        assert!(s.push_step(&step));
+        s.push(&Propagation::rotation_only(q_w(), f64::NAN));
     });
     assert!(ekf.update(&mut m, &e).is_err());
     assert_eq!(ekf.x(), &x[..]);

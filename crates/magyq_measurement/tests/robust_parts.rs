@@ -31,7 +31,7 @@ use magyq_measurement::{
     AttitudeParam, AttitudeSlot, HeadingMagneticSpec, InertialGravity, InertialGravitySpec,
     Lowpass3, MeasurementModelSpec, ZeroRate, ZeroRateSpec,
 };
-use magyq_sensors::{Epoch, FieldState, ImuSample};
+use magyq_sensors::{Epoch, FieldState, ImuSample, Propagation};
 use magyq_spec::{KeyPath, SpecError};
 use nalgebra::{DMatrix, Vector3, Vector4};
 use proptest::prelude::*;
@@ -193,7 +193,7 @@ fn acc_epoch(index: u64, acc: Option<Vector3<f64>>, increment: Option<Quat>) -> 
         index,
         dt_s: dt_of(index),
         sample: ImuSample { t_ns: t_ns(index), acc_b: acc, ..ImuSample::default() },
-        increment,
+        propagation: increment.map(|q| Propagation::rotation_only(q, dt_of(index))),
         acc: earth(g_ned()),
         ..Epoch::default()
     }

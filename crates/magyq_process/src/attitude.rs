@@ -4,7 +4,7 @@ use std::fmt::Debug;
 
 use magyq_ekf::{ProcessModel, StateLayout};
 use magyq_geometry::Quat;
-use magyq_sensors::{Epoch, StaticWindow};
+use magyq_sensors::{Epoch, Propagation, StaticWindow};
 use magyq_spec::{KeyPath, SpecError};
 use nalgebra::DMatrix;
 
@@ -39,8 +39,9 @@ pub trait AttitudeProcess: ProcessModel<Epoch> {
     fn initialise(&mut self, init: &InitialConditions<'_>, x: &mut [f64], p0: &mut DMatrix<f64>);
     /// The attitude q_nav_from_body held in `x` (unit, scalar first).
     fn q_nav_from_body(&self, x: &[f64]) -> Quat;
-    /// Records what the last `predict` used (q̂_ω, b̂_a before propagation) into the epoch.
-    fn record(&self, epoch: &mut Epoch);
+    /// What the last `predict` (or `accumulate`) did: the increment q̂_ω and the bias terms
+    /// it used (math §6), for the updates; None before the first step after `initialise`.
+    fn propagation(&self) -> Option<Propagation>;
     /// A ceiling the pipeline applies to P after every propagation. None by default.
     fn variance_ceiling(&self) -> Option<VarianceCeiling> {
         None

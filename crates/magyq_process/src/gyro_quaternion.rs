@@ -9,7 +9,7 @@
 
 use magyq_ekf::{BlockKind, MatWriter, ModelError, ProcessModel, StateLayout};
 use magyq_geometry::{Quat, c_matrix, gyro_quaternion, m_matrix, normalize, quat_mul};
-use magyq_sensors::Epoch;
+use magyq_sensors::{Epoch, GyroQuatBiasUsed, Propagation, blocks};
 use magyq_spec::{KeyPath, SpecError, non_negative, non_negative_each, positive, positive_each};
 use magyq_state::{PartState, StateError};
 use nalgebra::{DMatrix, Matrix4, SMatrix, Vector3, Vector4};
@@ -17,16 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::attitude::{AttitudeProcess, InitialConditions, ProcessModelSpec};
 use crate::rate_hold::{GyroSample, RateHold, checked_dt};
-
-/// State block names of this model (Eq 26).
-pub mod blocks {
-    /// q_b^n, additive 4-vector quaternion (Eq 27).
-    pub const ATTITUDE: &str = "attitude";
-    /// Gyroscope quaternion bias b_qω (Eq 20), 4 components.
-    pub const GYRO_QUAT_BIAS: &str = "gyro_quat_bias";
-    /// Accelerometer bias b_a (Eq 13), body frame, m/s².
-    pub const ACCEL_BIAS: &str = "accel_bias";
-}
+use crate::slots::BlockSlot;
 
 /// How the gyroscope quaternion bias starts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -108,15 +99,14 @@ impl GyroQuaternionSpec {
         let beta = Vector3::from_fn(|i, _| 1.0 / self.accel_bias_tau_s[i]);
         Ok(GyroQuaternionModel {
             spec: self.clone(),
+            attitude: BlockSlot::of(&layout, blocks::ATTITUDE, path)?,
+            gyro_quat_bias: BlockSlot::of(&layout, blocks::GYRO_QUAT_BIAS, path)?,
+            accel_bias: BlockSlot::of(&layout, blocks::ACCEL_BIAS, path)?,
             layout,
             beta,
             hold: RateHold::new(self.gyro_sample),
-            increment: None,
-            bias_used: Quat::zeros(),
-            accel_bias_before: None,
-            last_dt_s: 0.0,
+            propagation: None,
             nominal_dt_s: None,
-            bias_scale: 1.0,
         })
     }
 }
@@ -142,15 +132,16 @@ impl ProcessModelSpec for GyroQuaternionSpec {
 pub struct GyroQuaternionModel {
     spec: GyroQuaternionSpec,
     layout: StateLayout,
+    /// Where q_b^n, b_qω and b_a sit (the layout is [attitude, gyro_quat_bias, accel_bias],
+    /// contiguous: F and Qd write the bias rows as one run of the diagonal).
+    attitude: BlockSlot,
+    gyro_quat_bias: BlockSlot,
+    accel_bias: BlockSlot,
     beta: Vector3<f64>,
     hold: RateHold,
-    increment: Option<Quat>,
-    /// b̂_qω subtracted by the last propagation (Eq 30).
-    bias_used: Quat,
-    accel_bias_before: Option<Vector3<f64>>,
-    last_dt_s: f64,
+    /// What the last propagation did (q̂_ω, b̂_qω and dt/Ts₀ of Eq 30, βTs of Eq 28).
+    propagation: Option<Propagation>,
     nominal_dt_s: Option<f64>,
-    bias_scale: f64,
 }
 
 impl GyroQuaternionModel {
@@ -185,18 +176,20 @@ impl GyroQuaternionModel {
         k: f64,
         f: &mut MatWriter<'_>,
     ) {
-        // rows of the attitude: [C(q̂_ω) | −k M(q̂)], one block
+        // rows of the attitude: [C(q̂_ω) | −k M(q̂)], one block (b_qω follows the attitude)
         let (c, m) = (c_matrix(q_w), -m_matrix(q));
         let m = if k == 1.0 { m } else { m * k };
+        let a = self.attitude.dx;
         f.set_block(
-            0,
-            0,
+            a,
+            a,
             &SMatrix::<f64, 4, 8>::from_fn(|i, j| if j < 4 { c[(i, j)] } else { m[(i, j - 4)] }),
         );
-        // I4 for b_qω, (I − βTs) for b_a (Eq 28): one run of the diagonal, rows 4..11
+        // I4 for b_qω, (I − βTs) for b_a (Eq 28): one run of the diagonal over both blocks
         let b = &self.beta;
         let decay = [1.0 - b[0] * dt_s, 1.0 - b[1] * dt_s, 1.0 - b[2] * dt_s];
-        f.set_diagonal_block(4, &[1.0, 1.0, 1.0, 1.0, decay[0], decay[1], decay[2]]);
+        let run = [1.0, 1.0, 1.0, 1.0, decay[0], decay[1], decay[2]];
+        f.set_diagonal_block(self.gyro_quat_bias.dx, &run);
     }
 
     /// Discrete process noise Qd of math §6 for attitude `q` and period `dt_s`, into `q_out`.
@@ -222,7 +215,7 @@ impl GyroQuaternionModel {
                 (q_att[(i, j)], q_att[(j, i)]) = (v, v);
             }
         }
-        q_out.set_block(0, 0, &q_att);
+        q_out.set_block(self.attitude.dx, self.attitude.dx, &q_att);
         let half_dt2 = (dt_s / 2.0).powi(2);
         // b_qω[0] (zero when pinned; Q is zeroed), b_qω[1..4], b_a: one run of the diagonal
         let b0 = if s.pin_scalar_bias {
@@ -233,12 +226,9 @@ impl GyroQuaternionModel {
         };
         let rw = |i: usize| half_dt2 * s.gyro_bias_rw_rad_s_sqrt_s[i].powi(2) * dt_s;
         let gm = |i: usize| 2.0 * self.beta[i] * s.accel_bias_std_m_s2[i].powi(2) * dt_s;
-        q_out.set_diagonal_block(4, &[b0, rw(0), rw(1), rw(2), gm(0), gm(1), gm(2)]);
+        let run = [b0, rw(0), rw(1), rw(2), gm(0), gm(1), gm(2)];
+        q_out.set_diagonal_block(self.gyro_quat_bias.dx, &run);
     }
-}
-
-fn quat_at(x: &[f64], offset: usize) -> Quat {
-    Quat::from_column_slice(&x[offset..offset + 4])
 }
 
 /// The memory of a [`GyroQuaternionModel`] (what its next propagation and the updates read).
@@ -246,15 +236,12 @@ fn quat_at(x: &[f64], offset: usize) -> Quat {
 #[serde(deny_unknown_fields)]
 struct GyroQuaternionMemory {
     hold: RateHold,
-    increment: Option<Quat>,
-    bias_used: Quat,
-    accel_bias_before: Option<Vector3<f64>>,
-    #[serde(with = "magyq_state::float")]
-    last_dt_s: f64,
+    propagation: Option<Propagation>,
     nominal_dt_s: Option<f64>,
-    #[serde(with = "magyq_state::float")]
-    bias_scale: f64,
 }
+
+/// Version of [`GyroQuaternionMemory`] (2: the [`Propagation`] record).
+const MEMORY_VERSION: u32 = 2;
 
 impl ProcessModel<Epoch> for GyroQuaternionModel {
     fn name(&self) -> &str {
@@ -264,14 +251,10 @@ impl ProcessModel<Epoch> for GyroQuaternionModel {
     fn part_state(&self) -> Result<Option<PartState>, StateError> {
         let m = GyroQuaternionMemory {
             hold: self.hold.clone(),
-            increment: self.increment,
-            bias_used: self.bias_used,
-            accel_bias_before: self.accel_bias_before,
-            last_dt_s: self.last_dt_s,
+            propagation: self.propagation,
             nominal_dt_s: self.nominal_dt_s,
-            bias_scale: self.bias_scale,
         };
-        PartState::new(self.name(), 1, &m).map(Some)
+        PartState::new(self.name(), MEMORY_VERSION, &m).map(Some)
     }
 
     fn restore_part_state(
@@ -279,14 +262,10 @@ impl ProcessModel<Epoch> for GyroQuaternionModel {
         slot: &str,
         state: Option<&PartState>,
     ) -> Result<(), StateError> {
-        let m: GyroQuaternionMemory = magyq_state::load(slot, state, self.name(), 1)?;
+        let m: GyroQuaternionMemory = magyq_state::load(slot, state, self.name(), MEMORY_VERSION)?;
         self.hold.restore_from(&m.hold).map_err(|r| StateError::invalid(slot, r))?;
-        self.increment = m.increment;
-        self.bias_used = m.bias_used;
-        self.accel_bias_before = m.accel_bias_before;
-        self.last_dt_s = m.last_dt_s;
+        self.propagation = m.propagation;
         self.nominal_dt_s = m.nominal_dt_s;
-        self.bias_scale = m.bias_scale;
         Ok(())
     }
 
@@ -300,28 +279,30 @@ impl ProcessModel<Epoch> for GyroQuaternionModel {
         let dt_s = checked_dt(ctx)?;
         // y_g(t_{k−1}) (math §10.2 step 6) or y_g(t_k), held over [t_{k−1}, t_k]
         let gyro_b = self.hold.rate(ctx)?;
-        let q = quat_at(x, 0);
-        let b_qw = quat_at(x, 4);
+        let q = self.attitude.quat(x);
+        let b_qw = self.gyro_quat_bias.quat(x);
         let q_yg = gyro_quaternion(&gyro_b, dt_s); // Eq 19
         // b_qω belongs to the nominal period Ts₀ (Eq 24: b_qω ≈ (Ts/2)(0, b_ω)); a longer or
         // shorter step (jitter, gaps, multi-rate input) subtracts it in proportion
         let ts0 = *self.nominal_dt_s.get_or_insert(dt_s);
         let k = dt_s / ts0;
-        self.bias_scale = k;
         let q_w = normalize(&(q_yg - b_qw * k)) // Eq 30, normalised (math §6)
             .map_err(|e| ModelError::new(format!("sample {}: q_yg − b_qω: {e}", ctx.index)))?;
-        self.increment = Some(q_w);
-        self.bias_used = b_qw;
-        self.accel_bias_before = Some(Vector3::new(x[8], x[9], x[10]));
-        self.last_dt_s = dt_s;
+        self.propagation = Some(Propagation {
+            increment: q_w,
+            gyro_quat_bias: Some(GyroQuatBiasUsed { bias: b_qw, scale: k }),
+            accel_bias_decay: Some(self.beta * dt_s),
+            dt_s,
+        });
 
         self.write_scaled_transition(&q, &q_w, dt_s, k, f);
         self.write_noise(&q, dt_s, q_out);
 
         let q_next = quat_mul(&q, &q_w); // Eq 31 (normalised by the engine's retraction)
-        x[..4].copy_from_slice(q_next.as_slice());
+        self.attitude.set_quat(x, &q_next);
+        let ab = self.accel_bias.x;
         for i in 0..3 {
-            x[8 + i] *= 1.0 - self.beta[i] * dt_s; // Eq 28
+            x[ab + i] *= 1.0 - self.beta[i] * dt_s; // Eq 28
         }
         Ok(())
     }
@@ -335,45 +316,40 @@ impl AttitudeProcess for GyroQuaternionModel {
     fn initialise(&mut self, init: &InitialConditions<'_>, x: &mut [f64], p0: &mut DMatrix<f64>) {
         let s = &self.spec;
         let q = init.q_nav_from_body;
-        x[..4].copy_from_slice(q.as_slice());
+        let (a, g, ab) = (self.attitude, self.gyro_quat_bias, self.accel_bias);
+        a.set_quat(x, q);
         let half_dt = init.dt_s / 2.0;
         let b = match s.initial_gyro_bias {
             InitialGyroBias::StaticWindow => init.window.gyro_mean_b * half_dt,
             InitialGyroBias::Zero => Vector3::zeros(),
         };
-        x[4] = 0.0;
-        x[5..8].copy_from_slice(b.as_slice());
-        x[8..11].fill(0.0);
+        // b_qω = (0, b): the scalar part pinned at 0 (math §11 item 2)
+        g.set_quat(x, &Quat::new(0.0, b[0], b[1], b[2]));
+        ab.set_vec3(x, &Vector3::zeros());
         p0.fill(0.0);
         // attitude: (σ_θ/2)² on the tangent space, (σ_θ/2)² (I − q qᵀ)
         let var_q = (s.initial_attitude_std_rad / 2.0).powi(2);
         let tangent = Matrix4::identity() - q * q.transpose();
-        p0.view_mut((0, 0), (4, 4)).copy_from(&(tangent * var_q));
+        p0.view_mut((a.dx, a.dx), (4, 4)).copy_from(&(tangent * var_q));
         let var_b = (half_dt * s.initial_gyro_bias_std_rad_s).powi(2);
-        p0[(4, 4)] = if s.pin_scalar_bias { 0.0 } else { var_b };
+        p0[(g.dx, g.dx)] = if s.pin_scalar_bias { 0.0 } else { var_b };
         for i in 0..3 {
-            p0[(5 + i, 5 + i)] = var_b;
-            p0[(8 + i, 8 + i)] = s.initial_accel_bias_std_m_s2.powi(2);
+            p0[(g.dx + 1 + i, g.dx + 1 + i)] = var_b;
+            p0[(ab.dx + i, ab.dx + i)] = s.initial_accel_bias_std_m_s2.powi(2);
         }
         self.nominal_dt_s = Some(init.dt_s);
-        self.bias_scale = 1.0;
         // the static window's mean rate is the reading to hold if the first step after
         // initialisation starts from a sample without gyroscope (multi-rate input)
         self.hold.reset();
         self.hold.seed(init.window.gyro_mean_b);
-        self.increment = None;
-        self.accel_bias_before = None;
+        self.propagation = None;
     }
 
     fn q_nav_from_body(&self, x: &[f64]) -> Quat {
-        quat_at(x, 0)
+        self.attitude.quat(x)
     }
 
-    fn record(&self, epoch: &mut Epoch) {
-        epoch.increment = self.increment;
-        epoch.accel_bias_before = self.accel_bias_before;
-        epoch.accel_bias_decay = self.increment.map(|_| self.beta * self.last_dt_s);
-        epoch.increment_bias_scale = self.increment.map(|_| self.bias_scale);
-        epoch.increment_bias = self.increment.map(|_| self.bias_used);
+    fn propagation(&self) -> Option<Propagation> {
+        self.propagation
     }
 }

@@ -10,17 +10,27 @@ pub mod euler_rates;
 pub mod gyro_quaternion;
 mod part;
 pub mod quaternion_kinematics;
+pub mod rate_bias;
 pub mod rate_hold;
 pub mod rate_noise;
 pub mod rotation_error_kinematics;
+pub mod slots;
 pub mod so3;
 pub mod transition;
 
+pub use magyq_sensors::blocks;
+
 pub use attitude::{AttitudeProcess, InitialConditions, ProcessModelSpec, VarianceCeiling};
-pub use euler_kinematics::{EulerKinematicsModel, EulerKinematicsSpec};
+pub use euler_kinematics::{EulerKinematics, EulerKinematicsModel, EulerKinematicsSpec};
 pub use gyro_quaternion::{GyroQuaternionModel, GyroQuaternionSpec, InitialGyroBias};
 pub use part::process_part;
-pub use quaternion_kinematics::{QuaternionKinematicsModel, QuaternionKinematicsSpec};
+pub use quaternion_kinematics::{
+    QuaternionKinematics, QuaternionKinematicsModel, QuaternionKinematicsSpec,
+};
+pub use rate_bias::{Kinematics, RateBiasModel};
 pub use rate_hold::GyroSample;
-pub use rotation_error_kinematics::{RotationErrorKinematicsModel, RotationErrorKinematicsSpec};
+pub use rotation_error_kinematics::{
+    RotationErrorKinematics, RotationErrorKinematicsModel, RotationErrorKinematicsSpec,
+};
+pub use slots::BlockSlot;
 pub use transition::Transition;

@@ -3,9 +3,7 @@
 //! of the epoch itself for recordings whose sample k is the rate over [t_{k−1}, t_k].
 
 use magyq_ekf::ModelError;
-use magyq_geometry::Quat;
 use magyq_sensors::Epoch;
-use magyq_state::{PartState, StateError};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -92,37 +90,6 @@ impl RateHold {
         self.clone_from(saved);
         Ok(())
     }
-}
-
-/// The memory of a kinematics model: its held rate and the last increment.
-#[derive(Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct HoldMemory {
-    hold: RateHold,
-    increment: Option<Quat>,
-}
-
-/// The saved memory of a model of `kind` whose only memory is its rate hold and increment.
-pub(crate) fn save_hold(
-    kind: &str,
-    hold: &RateHold,
-    increment: Option<Quat>,
-) -> Result<Option<PartState>, StateError> {
-    PartState::new(kind, 1, &HoldMemory { hold: hold.clone(), increment }).map(Some)
-}
-
-/// Restores what [`save_hold`] saved.
-pub(crate) fn restore_hold(
-    slot: &str,
-    state: Option<&PartState>,
-    kind: &str,
-    hold: &mut RateHold,
-    increment: &mut Option<Quat>,
-) -> Result<(), StateError> {
-    let m: HoldMemory = magyq_state::load(slot, state, kind, 1)?;
-    hold.restore_from(&m.hold).map_err(|r| StateError::invalid(slot, r))?;
-    *increment = m.increment;
-    Ok(())
 }
 
 /// The epoch's time step, s, checked to be finite and > 0.

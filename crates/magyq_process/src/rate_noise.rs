@@ -106,11 +106,3 @@ impl RateNoise {
         }
     }
 }
-
-/// State block names of the rate-bias models.
-pub mod blocks {
-    /// The attitude (Quaternion, RotationError or Euler-angle Vector(3), depending on the model).
-    pub const ATTITUDE: &str = "attitude";
-    /// Gyroscope rate bias b_ω (Eq 14), body frame, rad/s, `Vector` of 3.
-    pub const GYRO_BIAS: &str = "gyro_bias";
-}

@@ -5,7 +5,7 @@ use magyq_geometry::Quat;
 use nalgebra::{SMatrix, SVector};
 
 /// The result of one step t_{k−1} → t_k: x⁺, the error-state transition F, the discrete
-/// process noise Q, and the one-step body rotation q̂_ω = exp((ω − b̂)·Ts) (for `Epoch.increment`).
+/// process noise Q, and the one-step body rotation q̂_ω = exp((ω − b̂)·Ts) (`Propagation::increment`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Transition<const NX: usize, const NDX: usize> {
     /// Nominal state after the step (x_dim).

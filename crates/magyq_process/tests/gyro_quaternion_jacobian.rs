@@ -135,10 +135,12 @@ fn one_step_follows_eqs_19_to_31() {
     }
     let beta = m.beta()[0];
     assert!((ekf.x()[8] - 0.1 * (1.0 - beta * 0.01)).abs() < 1e-15);
-    let mut rec = Epoch::default();
-    m.record(&mut rec);
-    assert_eq!(rec.increment, Some(q_w));
-    assert_eq!(rec.accel_bias_before.map(|v| v[0]), Some(0.1));
+    let rec = m.propagation().unwrap();
+    assert_eq!(rec.increment, q_w);
+    let decay = rec.accel_bias_decay.unwrap();
+    assert_eq!(decay, m.beta() * 0.01, "βTs of Eq 28 for AGU (Eq 46)");
+    let used = rec.gyro_quat_bias.unwrap();
+    assert_eq!((used.bias, used.scale, rec.dt_s), (quat(b[0], b[1], b[2], b[3]), 1.0, 0.01));
     let e = ekf.predict(&mut m, &Epoch { dt_s: 0.0, ..epoch }).unwrap_err();
     assert!(e.to_string().contains("not > 0"), "{e}");
 }
@@ -205,10 +207,9 @@ fn both_gyro_samples_propagate_their_reading_with_eq_32_and_spec_qd() {
         assert!((quat(x1[0], x1[1], x1[2], x1[3]) - want).norm() < 1e-15, "{which:?}");
         let wrong = quat_mul(&q0, &normalize(&(gyro_quaternion(&other, dt) - b)).unwrap());
         assert!((quat(x1[0], x1[1], x1[2], x1[3]) - wrong).norm() > 1e-3, "{which:?}");
-        let mut rec = Epoch::default();
-        m.record(&mut rec);
-        assert_eq!(rec.increment, Some(q_w), "MARU/AGU see the propagated increment");
-        assert_eq!(rec.increment_bias, Some(b));
+        let rec = m.propagation().unwrap();
+        assert_eq!(rec.increment, q_w, "MARU/AGU see the propagated increment");
+        assert_eq!(rec.gyro_quat_bias.map(|u| u.bias), Some(b));
         // F against central differences of x ↦ [q ⊗ (q̂_ω − (b − b̂)), b, (I − βTs) b_a]
         let beta = *m.beta();
         let fd = jacobian_central(

@@ -126,6 +126,7 @@ fn predict_writes_the_transition_and_records_the_increment() {
     let check = |m: &mut dyn AttitudeProcess, x_next: &[f64], f: DMatrix<f64>, q: DMatrix<f64>| {
         // P₀ = 0 → P = Q;  P₀ = I → P = F Fᵀ + Q
         let mut ekf = engine(m, bias);
+        assert!(m.propagation().is_none(), "no propagation before the first step");
         let n = m.layout().dx_dim();
         for (p0, want) in [(0.0, q.clone()), (1.0, &f * f.transpose() + &q)] {
             let mut e = ekf.clone();
@@ -141,11 +142,11 @@ fn predict_writes_the_transition_and_records_the_increment() {
             assert!(d < 1e-12, "x {xn:?} vs {x_next:?}");
         }
         ekf.predict(m, &epoch(1, Some(gyro))).unwrap();
-        let mut ep = epoch(1, Some(gyro));
-        m.record(&mut ep);
+        let rec = m.propagation().unwrap();
         let want = quat_from_rotation_vector(&((gyro - bias) * 0.01));
-        assert!(angle_between(&ep.increment.unwrap(), &want) < 1e-14);
-        assert!(ep.accel_bias_before.is_none() && ep.accel_bias_decay.is_none());
+        assert!(angle_between(&rec.increment, &want) < 1e-14);
+        assert!(rec.gyro_quat_bias.is_none() && rec.accel_bias_decay.is_none());
+        assert_eq!(rec.dt_s, 0.01);
     };
     {
         let mut m = qk.clone();
@@ -354,9 +355,8 @@ fn gyro_sample_current_holds_the_epochs_own_reading() {
     let mut ep = epoch(1, Some(Vector3::new(5.0, 0.0, 0.0))); // previous reading: ignored
     ep.sample.gyro_b = Some(Vector3::new(0.0, 0.0, 1.0));
     ekf.predict(&mut m, &ep).unwrap();
-    m.record(&mut ep);
     let want = quat_from_rotation_vector(&Vector3::new(0.0, 0.0, 0.01));
-    assert!(angle_between(&ep.increment.unwrap(), &want) < 1e-15);
+    assert!(angle_between(&m.propagation().unwrap().increment, &want) < 1e-15);
     // an epoch without its own reading holds the last one
     let before = m.q_nav_from_body(ekf.x());
     ekf.predict(&mut m, &epoch(2, Some(Vector3::new(5.0, 0.0, 0.0)))).unwrap();

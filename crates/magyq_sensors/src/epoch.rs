@@ -1,9 +1,9 @@
 //! What a process or measurement model may read at one epoch.
 
-use magyq_geometry::Quat;
 use nalgebra::Vector3;
 
 use crate::ImuSample;
+use crate::propagation::Propagation;
 use crate::since_reading::SinceReading;
 
 /// Output of a quasi-static field detector at one epoch (paper §5, Eqs 33–34).
@@ -23,12 +23,12 @@ pub struct FieldState {
 
 /// The context handed to every model at one epoch.
 ///
-/// The pipeline fills it in this order: samples, then the process model's propagation record
-/// (`increment`, `increment_bias`, `accel_bias_before`, …), then the detector states, then the
-/// chains since the last magnetometer and accelerometer readings (`mag_since`, `acc_since`),
-/// then the updates run. The pipeline reuses one record from epoch to epoch
-/// ([`Epoch::start_next`]): until the chains are advanced (after the propagation), `mag_since`
-/// and `acc_since` still hold the previous epoch's; process models do not read them.
+/// The pipeline fills it in this order: samples; the [`Propagation`] record the process model
+/// returned after its step (`propagation`); the detector states; the chains since the last
+/// magnetometer and accelerometer readings (`mag_since`, `acc_since`); then the updates run.
+/// The pipeline reuses one record from epoch to epoch ([`Epoch::start_next`]): until the
+/// chains are advanced (after the propagation), `mag_since` and `acc_since` still hold the
+/// previous epoch's; process models read only the index, time step and samples.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Epoch {
     /// Index of the sample in the input, from 0.
@@ -39,20 +39,9 @@ pub struct Epoch {
     pub sample: ImuSample,
     /// The sample of the previous epoch, if any.
     pub previous: Option<ImuSample>,
-    /// One-step rotation q̂_ω used by the last propagation t_{k−1} → t_k (Eq 30, normalised).
-    pub increment: Option<Quat>,
-    /// dt/Ts₀ of the last propagation: b_qω is the bias of one nominal period Ts₀ (Eq 24), and
-    /// the process model subtracts (dt/Ts₀)·b_qω when a step is longer or shorter, so
-    /// ∂q̂_ω/∂b_qω = −(dt/Ts₀) I (None means 1).
-    pub increment_bias_scale: Option<f64>,
-    /// The gyro quaternion bias b̂_qω the last propagation subtracted (Eq 30); None when the
-    /// process model has no b_qω.
-    pub increment_bias: Option<Quat>,
-    /// Accelerometer bias estimate b̂_a(t_{k−1}) before the last propagation (Eq 45).
-    pub accel_bias_before: Option<Vector3<f64>>,
-    /// β·Ts of the accelerometer bias model used by the last propagation, per axis (Eq 28:
-    /// b_a(t_k) = (I − βTs) b_a(t_{k−1})); AGU needs it (Eq 46).
-    pub accel_bias_decay: Option<Vector3<f64>>,
+    /// What the propagation t_{k−1} → t_k did (math §6), as the process model returned it;
+    /// None before it ran.
+    pub propagation: Option<Propagation>,
     /// Magnetic field detector state (Eqs 33–34 on ‖y_m‖).
     pub mag: FieldState,
     /// Acceleration field detector state (Eqs 33–34 on ‖y_a − b̂_a‖).
@@ -82,11 +71,7 @@ impl Epoch {
             dt_s: epoch_dt_s,
             sample: epoch_sample,
             previous: epoch_previous,
-            increment,
-            increment_bias_scale,
-            increment_bias,
-            accel_bias_before,
-            accel_bias_decay,
+            propagation,
             mag,
             acc,
             mag_since: _,
@@ -94,8 +79,7 @@ impl Epoch {
         } = self;
         (*epoch_index, *epoch_dt_s, *epoch_sample, *epoch_previous) =
             (index, dt_s, sample, previous);
-        (*increment, *increment_bias_scale, *increment_bias) = (None, None, None);
-        (*accel_bias_before, *accel_bias_decay) = (None, None);
+        *propagation = None;
         (*mag, *acc) = (FieldState::default(), FieldState::default());
     }
 }

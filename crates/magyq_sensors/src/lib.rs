@@ -2,6 +2,7 @@
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod allan;
+pub mod blocks;
 pub mod detector;
 pub mod earth_detector;
 pub mod epoch;
@@ -10,6 +11,7 @@ pub mod init;
 mod init_window;
 pub mod norm_period;
 mod part;
+pub mod propagation;
 pub mod rest;
 pub mod sample;
 pub mod sensor_set;
@@ -24,7 +26,8 @@ pub use field_detector::{
 pub use init::{InitError, InitSpec, StaticInitializer, StaticWindow, TimeoutPolicy};
 pub use norm_period::{NormPeriod, PeriodEvent};
 pub use part::{DetectorSlot, detector_part};
+pub use propagation::{GyroQuatBiasUsed, Propagation};
 pub use rest::{RestDetector, RestSpec};
 pub use sample::ImuSample;
 pub use sensor_set::{Sensor, SensorNeed, SensorSet};
-pub use since_reading::{AccumulatedRotation, SinceReading, StepRecord};
+pub use since_reading::{AccumulatedRotation, SinceReading};

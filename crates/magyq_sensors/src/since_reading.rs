@@ -6,7 +6,8 @@
 use magyq_geometry::{GeometryError, Quat, c_matrix, identity, m_matrix, normalize, quat_mul};
 use nalgebra::{Matrix3x4, Matrix4, Vector3};
 
-use crate::epoch::{Epoch, FieldState};
+use crate::epoch::FieldState;
+use crate::propagation::Propagation;
 
 /// Q = q̂_ω,1 ⊗ q̂_ω,2 ⊗ … ⊗ q̂_ω,n, the body rotation over n propagation steps (Eq 31 chained:
 /// q_b^n(t_n) = q_b^n(t_0) ⊗ Q), with its first-order dependence on the gyro quaternion bias.
@@ -105,36 +106,6 @@ impl AccumulatedRotation {
     }
 }
 
-/// One propagation step as the process model recorded it in an [`Epoch`], in the form the
-/// chains take it: read once per epoch for all of them (and without borrowing the epoch, whose
-/// own `mag_since` / `acc_since` it advances).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StepRecord {
-    /// q̂_ω of the step (`Epoch::increment`).
-    pub increment: Quat,
-    /// dt/Ts₀ (`Epoch::increment_bias_scale`, 1 if not given); 0 when no b_qω was subtracted.
-    pub bias_scale: f64,
-    /// b̂_qω the step subtracted (`Epoch::increment_bias`; zero if none).
-    pub bias: Quat,
-    /// β·Ts of the step (`Epoch::accel_bias_decay`).
-    pub accel_bias_decay: Option<Vector3<f64>>,
-    /// Duration of the step, s.
-    pub dt_s: f64,
-}
-
-impl StepRecord {
-    /// The step recorded in `epoch`; None when it has no increment (a chain through it breaks).
-    pub fn of(epoch: &Epoch) -> Option<Self> {
-        let increment = epoch.increment?;
-        let (bias_scale, bias) = match epoch.increment_bias {
-            Some(b) => (epoch.increment_bias_scale.unwrap_or(1.0), b),
-            None => (0.0, Quat::zeros()),
-        };
-        let accel_bias_decay = epoch.accel_bias_decay;
-        Some(Self { increment, bias_scale, bias, accel_bias_decay, dt_s: epoch.dt_s })
-    }
-}
-
 /// The last reading of one field sensor (magnetometer or accelerometer) and the propagation
 /// since: what MARU (Eqs 40–42) and AGU (Eqs 44–46) need when that reading is several epochs
 /// old. The pipeline starts one at every epoch that has the sensor's reading (after its
@@ -176,18 +147,11 @@ impl SinceReading {
         }
     }
 
-    /// Chains the propagation the process model recorded in `epoch` (`increment`,
-    /// `increment_bias_scale`, `increment_bias`, `accel_bias_decay`, `dt_s`). Returns false
-    /// when the epoch has no increment: the chain is broken.
-    pub fn push_step(&mut self, epoch: &Epoch) -> bool {
-        let Some(step) = StepRecord::of(epoch) else { return false };
-        self.push_record(&step);
-        true
-    }
-
-    /// Chains one propagation step read from an epoch ([`StepRecord::of`]).
-    pub fn push_record(&mut self, step: &StepRecord) {
-        self.rotation.push(&step.increment, step.bias_scale, &step.bias, step.dt_s);
+    /// Chains one propagation step (math §8: the rotation of Eqs 40, 44 and the decay of
+    /// Eq 46 over several steps).
+    pub fn push(&mut self, step: &Propagation) {
+        let (bias_scale, bias) = step.bias_terms();
+        self.rotation.push(&step.increment, bias_scale, &bias, step.dt_s);
         if let Some(d) = step.accel_bias_decay {
             self.accel_bias_decay += d - self.accel_bias_decay.component_mul(&d);
         }
@@ -283,25 +247,38 @@ mod tests {
     }
 
     #[test]
-    fn push_step_reads_the_epoch_record_and_compounds_the_decay() {
+    fn push_chains_the_record_and_compounds_the_decay() {
         let state = FieldState { in_period: true, period_id: 4, ..FieldState::default() };
         let mut since = SinceReading::new(Vector3::new(1.0, 2.0, 3.0), 5, &state, Vector3::zeros());
-        let mut epoch = Epoch {
-            dt_s: 0.01,
-            increment: Some(identity()),
+        let step = Propagation {
             accel_bias_decay: Some(Vector3::new(0.1, 0.0, 0.5)),
-            ..Epoch::default()
+            ..Propagation::rotation_only(identity(), 0.01)
         };
-        assert!(since.push_step(&epoch));
-        assert!(since.push_step(&epoch));
+        since.push(&step);
+        since.push(&step);
         let d = since.accel_bias_decay;
         assert!((d - Vector3::new(1.0 - 0.81, 0.0, 0.75)).norm() < 1e-15);
-        // no recorded bias: the chain does not depend on b_qω
+        assert_eq!((since.rotation.steps(), since.rotation.elapsed_s()), (2, 0.02));
+        // no bias in the record: the chain does not depend on b_qω
         assert_eq!(*since.rotation.bias_jacobian(), Matrix4::zeros());
         assert!(since.same_period(&state));
         assert!(!since.same_period(&FieldState { period_id: 5, ..state }));
         assert!(!since.same_period(&FieldState { in_period: false, ..state }));
-        epoch.increment = None;
-        assert!(!since.push_step(&epoch), "a step without increment breaks the chain");
+    }
+
+    #[test]
+    fn push_takes_the_bias_and_its_scale_from_the_record() {
+        let b = Quat::new(0.0, 1e-4, -2e-4, 3e-4);
+        let step = Propagation {
+            gyro_quat_bias: Some(crate::propagation::GyroQuatBiasUsed { bias: b, scale: 1.5 }),
+            ..Propagation::rotation_only(identity(), 0.015)
+        };
+        let mut since =
+            SinceReading::new(Vector3::x(), 0, &FieldState::default(), Vector3::zeros());
+        since.push(&step);
+        assert_eq!(*since.rotation.bias_jacobian(), Matrix4::from_diagonal_element(1.5));
+        // one step at its own bias: Q − J b + E = Q
+        assert!((since.rotation.at_bias(&b).unwrap() - identity()).norm() < 1e-15);
+        assert_eq!(since.accel_bias_decay, Vector3::zeros());
     }
 }

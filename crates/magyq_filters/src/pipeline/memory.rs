@@ -11,6 +11,8 @@ use crate::state::FilterState;
 
 /// Kind of the pipeline's own memory.
 const PIPELINE: &str = "ekf_pipeline";
+/// Version of [`PipelineMemory`] (2: the epoch record holds a `Propagation`).
+const VERSION: u32 = 2;
 
 /// The pipeline's own memory.
 #[derive(Serialize, Deserialize)]
@@ -50,7 +52,7 @@ impl EkfFilter {
             epoch: self.epoch,
             diag: self.diag.clone(),
         };
-        s.put("pipeline", Some(PartState::new(PIPELINE, 1, &m)?));
+        s.put("pipeline", Some(PartState::new(PIPELINE, VERSION, &m)?));
         s.put("init", Some(self.init.part_state()?));
         s.put("process", self.process.part_state()?);
         for (slot, d) in
@@ -70,7 +72,8 @@ impl EkfFilter {
     pub(super) fn restore_parts(&mut self, s: &FilterState) -> Result<(), StateError> {
         let ekf = s.ekf.as_ref().ok_or_else(|| StateError::MissingPart { slot: "ekf".into() })?;
         let mut parts = s.reader();
-        let m: PipelineMemory = magyq_state::load("pipeline", parts.take("pipeline"), PIPELINE, 1)?;
+        let m: PipelineMemory =
+            magyq_state::load("pipeline", parts.take("pipeline"), PIPELINE, VERSION)?;
         if m.counts.len() != self.counts.len() || m.diag.len() != self.diag.len() {
             let reason = format!(
                 "{} updates and {} diagnostics for the filter's {} and {}",
