@@ -22,16 +22,17 @@
 //! baselines_broad.rs): 20 s of propagation alone 1.17° against 0.12° for the MEKF; with the
 //! vector updates 0.52° near the lock against 0.04°.
 
-use magyq_ekf::{BlockKind, MatWriter};
+use magyq_ekf::BlockKind;
 use magyq_geometry::{
     EulerZyx, Quat, euler_zyx_from_quat, quat_from_euler_zyx, quat_from_rotation_vector,
 };
 use magyq_spec::{KeyPath, SpecError, positive};
-use nalgebra::{DMatrix, Matrix3, SVector, Vector3};
+use nalgebra::{Matrix3, SVector, Vector3};
 
 use crate::attitude::VarianceCeiling;
 use crate::euler_rates::{canonical_euler, euler_rate_jacobian, euler_rate_matrix};
-use crate::rate_bias::{Kinematics, RateBiasModel, apply, rate_bias_spec};
+use crate::rate_bias::{AttitudeInit, Kinematics, RateBiasModel, RateStep, rate_bias_spec};
+use crate::slots::BlockSlot;
 use crate::transition::Transition;
 
 /// Default variance ceiling of the Euler angles, rad² (σ = 100 rad): far past any angle, so
@@ -87,7 +88,7 @@ pub struct EulerKinematics {
 }
 
 /// The Euler-angle rate-bias model built from an [`EulerKinematicsSpec`].
-pub type EulerKinematicsModel = RateBiasModel<EulerKinematics>;
+pub type EulerKinematicsModel = RateBiasModel<EulerKinematics, 6, 6>;
 
 /// diag(1, −1, 1) when θ was reflected, else I (the Jacobian of [`canonical_euler`]).
 fn reflection(flipped: bool) -> Matrix3<f64> {
@@ -99,19 +100,18 @@ impl EulerKinematicsModel {
     pub fn min_cos_pitch(&self) -> f64 {
         self.kinematics.min_cos
     }
+}
 
-    /// One step from x = [e, b] with gyro reading `gyro_b` held for `dt_s`; x⁺, F and Q as
-    /// in the module docs (x⁺ in canonical angles).
-    pub fn transition(
-        &self,
-        x: &SVector<f64, 6>,
-        gyro_b: &Vector3<f64>,
-        dt_s: f64,
-    ) -> Transition<6, 6> {
-        let (e, flip_in) = canonical_euler(&self.attitude.vec3(x.as_slice()));
-        let b = self.gyro_bias_at(x.as_slice());
-        let u = gyro_b - b;
-        let c = self.kinematics.min_cos;
+impl Kinematics<6, 6> for EulerKinematics {
+    const KIND: &'static str = "euler_kinematics";
+    const ATTITUDE: (BlockKind, usize) = (BlockKind::Vector, 3);
+    type Memory = ();
+
+    /// x = [e, b]; x⁺ (in canonical angles), F and Q as in the module docs.
+    fn transition(m: &EulerKinematicsModel, x: &SVector<f64, 6>, r: &RateStep) -> Step {
+        let (e, flip_in) = canonical_euler(&m.attitude.vec3(x.as_slice()));
+        let u = r.gyro_b - m.gyro_bias_at(x.as_slice());
+        let (c, dt_s) = (m.kinematics.min_cos, r.dt_s);
         let w0 = euler_rate_matrix(&e, c);
         let a0 = euler_rate_jacobian(&e, &u, c);
         let e_m = e + w0 * u * (0.5 * dt_s);
@@ -123,51 +123,27 @@ impl EulerKinematicsModel {
         let f_ee = d_out * (i3 + a_m * (i3 + a0 * (0.5 * dt_s)) * dt_s) * reflection(flip_in);
         let g = d_out * (w_m + a_m * w0 * (0.5 * dt_s)) * (-dt_s);
         let increment = quat_from_rotation_vector(&(u * dt_s));
-        self.assemble(x, &e_next, &f_ee, &g, &u, dt_s, increment)
-    }
-}
-
-impl Kinematics for EulerKinematics {
-    const KIND: &'static str = "euler_kinematics";
-    const ATTITUDE: (BlockKind, usize) = (BlockKind::Vector, 3);
-    type Memory = ();
-
-    fn step(
-        model: &RateBiasModel<Self>,
-        x: &mut [f64],
-        gyro_b: &Vector3<f64>,
-        dt_s: f64,
-        f: &mut MatWriter<'_>,
-        q: &mut MatWriter<'_>,
-    ) -> Quat {
-        apply(&model.transition(&SVector::from_column_slice(&x[..6]), gyro_b, dt_s), x, f, q)
+        m.assemble(x, &e_next, &f_ee, &g, &u, dt_s, increment)
     }
 
-    fn initial_attitude(
-        model: &RateBiasModel<Self>,
-        q: &Quat,
-        std_rad: f64,
-        x: &mut [f64],
-        p0: &mut DMatrix<f64>,
-    ) {
-        let a = model.attitude;
-        let e = euler_zyx_from_quat(q);
-        a.set_vec3(x, &Vector3::new(e.roll_rad, e.pitch_rad, e.yaw_rad));
+    fn initial_attitude(&self, init: AttitudeInit<'_>) {
+        let a = init.slot;
+        let e = euler_zyx_from_quat(init.q);
+        a.set_vec3(init.x, &Vector3::new(e.roll_rad, e.pitch_rad, e.yaw_rad));
         for i in 0..3 {
-            p0[(a.dx + i, a.dx + i)] = std_rad.powi(2);
+            init.p0[(a.dx + i, a.dx + i)] = init.std_rad.powi(2);
         }
     }
 
-    fn attitude(model: &RateBiasModel<Self>, x: &[f64]) -> Quat {
-        let e = model.attitude.vec3(x);
+    fn attitude(&self, slot: BlockSlot, x: &[f64]) -> Quat {
+        let e = slot.vec3(x);
         quat_from_euler_zyx(&EulerZyx { roll_rad: e[0], pitch_rad: e[1], yaw_rad: e[2] })
     }
-
-    fn memory(&self) -> Self::Memory {}
-
-    fn restore_memory(&mut self, _: Self::Memory) {}
 
     fn variance_ceiling(&self, attitude_dx: usize) -> Option<VarianceCeiling> {
         Some(VarianceCeiling { dx_offset: attitude_dx, max_variance: self.max_angle_variance })
     }
 }
+
+/// One step of the Euler-angle model.
+type Step = Transition<6, 6>;

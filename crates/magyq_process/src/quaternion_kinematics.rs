@@ -11,12 +11,13 @@
 //! Q = blkdiag( G·diag(N²/Ts)·Gᵀ,  diag(σ_bω²)·Ts ),   G = −M(q̂)·J_exp(φ)·Ts
 //! ```
 
-use magyq_ekf::{BlockKind, MatWriter};
+use magyq_ekf::BlockKind;
 use magyq_geometry::{Quat, c_matrix, m_matrix, quat_from_rotation_vector, quat_mul};
 use magyq_spec::{KeyPath, SpecError};
-use nalgebra::{DMatrix, Matrix4, SMatrix, SVector, Vector3};
+use nalgebra::{Matrix4, SMatrix, SVector};
 
-use crate::rate_bias::{Kinematics, RateBiasModel, apply, rate_bias_spec};
+use crate::rate_bias::{AttitudeInit, Kinematics, RateBiasModel, RateStep, rate_bias_spec};
+use crate::slots::BlockSlot;
 use crate::so3::exp_jacobian;
 use crate::transition::Transition;
 
@@ -41,61 +42,35 @@ impl QuaternionKinematicsSpec {
 pub struct QuaternionKinematics;
 
 /// The additive-quaternion rate-bias model built from a [`QuaternionKinematicsSpec`].
-pub type QuaternionKinematicsModel = RateBiasModel<QuaternionKinematics>;
+pub type QuaternionKinematicsModel = RateBiasModel<QuaternionKinematics, 7, 7>;
 
-impl QuaternionKinematicsModel {
-    /// One step from x = [q, b] with gyro reading `gyro_b` held for `dt_s`: q⁺ unnormalised
-    /// (the engine normalises), F and Q as in the module docs.
-    pub fn transition(
-        &self,
-        x: &SVector<f64, 7>,
-        gyro_b: &Vector3<f64>,
-        dt_s: f64,
-    ) -> Transition<7, 7> {
-        let q = self.attitude.quat(x.as_slice());
-        let b = self.gyro_bias_at(x.as_slice());
-        let phi = (gyro_b - b) * dt_s;
-        let q_w = quat_from_rotation_vector(&phi);
-        let g: SMatrix<f64, 4, 3> = m_matrix(&q) * exp_jacobian(&phi) * (-dt_s);
-        self.assemble(x, &quat_mul(&q, &q_w), &c_matrix(&q_w), &g, &(gyro_b - b), dt_s, q_w)
-    }
-}
-
-impl Kinematics for QuaternionKinematics {
+impl Kinematics<7, 7> for QuaternionKinematics {
     const KIND: &'static str = "quaternion_kinematics";
     const ATTITUDE: (BlockKind, usize) = (BlockKind::Quaternion, 4);
     type Memory = ();
 
-    fn step(
-        model: &RateBiasModel<Self>,
-        x: &mut [f64],
-        gyro_b: &Vector3<f64>,
-        dt_s: f64,
-        f: &mut MatWriter<'_>,
-        q: &mut MatWriter<'_>,
-    ) -> Quat {
-        apply(&model.transition(&SVector::from_column_slice(&x[..7]), gyro_b, dt_s), x, f, q)
+    /// q⁺ unnormalised (the engine normalises), F and Q as in the module docs.
+    fn transition(m: &QuaternionKinematicsModel, x: &SVector<f64, 7>, r: &RateStep) -> Step7 {
+        let q = m.attitude.quat(x.as_slice());
+        let u = r.gyro_b - m.gyro_bias_at(x.as_slice());
+        let phi = u * r.dt_s;
+        let q_w = quat_from_rotation_vector(&phi);
+        let g: SMatrix<f64, 4, 3> = m_matrix(&q) * exp_jacobian(&phi) * (-r.dt_s);
+        m.assemble(x, &quat_mul(&q, &q_w), &c_matrix(&q_w), &g, &u, r.dt_s, q_w)
     }
 
-    fn initial_attitude(
-        model: &RateBiasModel<Self>,
-        q: &Quat,
-        std_rad: f64,
-        x: &mut [f64],
-        p0: &mut DMatrix<f64>,
-    ) {
-        let a = model.attitude;
-        a.set_quat(x, q);
-        let var_q = (std_rad / 2.0).powi(2);
+    fn initial_attitude(&self, init: AttitudeInit<'_>) {
+        let (q, a) = (init.q, init.slot);
+        a.set_quat(init.x, q);
+        let var_q = (init.std_rad / 2.0).powi(2);
         let tangent = Matrix4::identity() - q * q.transpose();
-        p0.view_mut((a.dx, a.dx), (4, 4)).copy_from(&(tangent * var_q));
+        init.p0.view_mut((a.dx, a.dx), (4, 4)).copy_from(&(tangent * var_q));
     }
 
-    fn attitude(model: &RateBiasModel<Self>, x: &[f64]) -> Quat {
-        model.attitude.quat(x)
+    fn attitude(&self, slot: BlockSlot, x: &[f64]) -> Quat {
+        slot.quat(x)
     }
-
-    fn memory(&self) -> Self::Memory {}
-
-    fn restore_memory(&mut self, _: Self::Memory) {}
 }
+
+/// One step of the additive-quaternion model.
+type Step7 = Transition<7, 7>;

@@ -27,44 +27,63 @@ use crate::transition::Transition;
 /// Version of the saved memory of a rate-bias model (2: the [`Propagation`] record).
 const MEMORY_VERSION: u32 = 2;
 
-/// The kinematics of one rate-bias model: what differs between the three.
-pub trait Kinematics: Debug + Clone + Send + Sized + 'static {
+/// The rate a step holds: the gyro reading ω (rad/s, body frame) over dt (s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RateStep {
+    /// The gyroscope reading held over the step, rad/s.
+    pub gyro_b: Vector3<f64>,
+    /// The step, s.
+    pub dt_s: f64,
+}
+
+/// What [`Kinematics::initial_attitude`] writes: the attitude block of x₀ and of P₀.
+pub struct AttitudeInit<'a> {
+    /// The initial attitude q_nav_from_body (TRIAD, paper §4.2).
+    pub q: &'a Quat,
+    /// The initial attitude std of the spec, rad.
+    pub std_rad: f64,
+    /// Where the attitude block sits.
+    pub slot: BlockSlot,
+    /// x₀ (the full state).
+    pub x: &'a mut [f64],
+    /// P₀ (dx × dx, zeroed).
+    pub p0: &'a mut DMatrix<f64>,
+}
+
+/// The kinematics of one rate-bias model on a state of `NX` components and `NDX` error
+/// components: what differs between the three.
+pub trait Kinematics<const NX: usize, const NDX: usize>:
+    Debug + Clone + Send + Sized + 'static
+{
     /// `kind` of the model in TOML, and its name in errors.
     const KIND: &'static str;
     /// Kind and nominal length of the `attitude` block.
     const ATTITUDE: (BlockKind, usize);
     /// What the kinematics remember between steps (saved with the model; `()` for nothing).
-    type Memory: Serialize + DeserializeOwned;
+    type Memory: Serialize + DeserializeOwned + Default;
 
-    /// One step of the mean with gyro reading `gyro_b` held for `dt_s`: propagates `x` in
-    /// place, writes F and Q (zeroed, dx × dx) and returns the increment q̂_ω.
-    fn step(
-        model: &RateBiasModel<Self>,
-        x: &mut [f64],
-        gyro_b: &Vector3<f64>,
-        dt_s: f64,
-        f: &mut MatWriter<'_>,
-        q: &mut MatWriter<'_>,
-    ) -> Quat;
+    /// x⁺, F, Q and the increment q̂_ω of one step from x (the model's whole state).
+    fn transition(
+        m: &RateBiasModel<Self, NX, NDX>,
+        x: &SVector<f64, NX>,
+        rate: &RateStep,
+    ) -> Transition<NX, NDX>;
 
-    /// Writes the attitude block of x₀ and of P₀ for the attitude `q` and the initial std
-    /// `std_rad` (P₀ is zeroed).
-    fn initial_attitude(
-        model: &RateBiasModel<Self>,
-        q: &Quat,
-        std_rad: f64,
-        x: &mut [f64],
-        p0: &mut DMatrix<f64>,
-    );
+    /// Writes the attitude block of x₀ and P₀.
+    fn initial_attitude(&self, init: AttitudeInit<'_>);
 
-    /// The attitude q_nav_from_body held in `x` (unit, scalar first).
-    fn attitude(model: &RateBiasModel<Self>, x: &[f64]) -> Quat;
+    /// The attitude q_nav_from_body held at `slot` of `x` (unit, scalar first).
+    fn attitude(&self, slot: BlockSlot, x: &[f64]) -> Quat;
 
-    /// The memory to save.
-    fn memory(&self) -> Self::Memory;
+    /// The memory to save (none by default).
+    fn memory(&self) -> Self::Memory {
+        Self::Memory::default()
+    }
 
     /// Takes a saved memory.
-    fn restore_memory(&mut self, memory: Self::Memory);
+    fn restore_memory(&mut self, memory: Self::Memory) {
+        let _ = memory;
+    }
 
     /// Forgets the memory (at initialisation).
     fn reset(&mut self) {}
@@ -74,18 +93,17 @@ pub trait Kinematics: Debug + Clone + Send + Sized + 'static {
         false
     }
 
-    /// The mean of [`Self::step`], with F and Q folded into the kinematics' accumulator
-    /// (`ProcessModel::accumulate`); returns the increment.
+    /// The mean of [`Self::transition`] with F and Q folded into the kinematics' accumulator
+    /// (`ProcessModel::accumulate`): propagates `x` in place, returns the increment.
     ///
     /// # Errors
     /// The model cannot defer its covariance propagation (the default).
     fn accumulate(
-        model: &mut RateBiasModel<Self>,
+        m: &mut RateBiasModel<Self, NX, NDX>,
         x: &mut [f64],
-        gyro_b: &Vector3<f64>,
-        dt_s: f64,
+        rate: &RateStep,
     ) -> Result<Quat, ModelError> {
-        let _ = (model, x, gyro_b, dt_s);
+        let _ = (m, x, rate);
         Err(ModelError::new("this process model cannot defer its covariance propagation"))
     }
 
@@ -101,10 +119,11 @@ pub trait Kinematics: Debug + Clone + Send + Sized + 'static {
     }
 }
 
-/// A rate-bias attitude model: x = [attitude, b_ω (3, rad/s)] propagated by the kinematics
-/// `K`, with the shared gyroscope noise, initialisation and memory.
+/// A rate-bias attitude model: x = [attitude, b_ω (3, rad/s)] (`NX` components, `NDX` error
+/// components) propagated by the kinematics `K`, with the shared gyroscope noise,
+/// initialisation and memory.
 #[derive(Debug, Clone)]
-pub struct RateBiasModel<K: Kinematics> {
+pub struct RateBiasModel<K, const NX: usize, const NDX: usize> {
     /// The model's own kinematics and their settings.
     pub(crate) kinematics: K,
     pub(crate) noise: RateNoise,
@@ -126,7 +145,7 @@ struct RateBiasMemory<M> {
     kinematics: M,
 }
 
-impl<K: Kinematics> RateBiasModel<K> {
+impl<K: Kinematics<NX, NDX>, const NX: usize, const NDX: usize> RateBiasModel<K, NX, NDX> {
     /// The model of `kinematics` with the checked `noise` (errors name the key under `path`).
     pub fn new(path: &KeyPath, noise: RateNoise, kinematics: K) -> Result<Self, SpecError> {
         let (kind, len) = K::ATTITUDE;
@@ -134,6 +153,14 @@ impl<K: Kinematics> RateBiasModel<K> {
             .with_block(blocks::ATTITUDE, kind, len)
             .and_then(|l| l.with_block(blocks::GYRO_BIAS, BlockKind::Vector, 3))
             .map_err(|e| SpecError::new(path.clone(), e.to_string()))?;
+        if (layout.x_dim(), layout.dx_dim()) != (NX, NDX) {
+            let reason = format!(
+                "state of {}/{} components, not {NX}/{NDX}",
+                layout.x_dim(),
+                layout.dx_dim()
+            );
+            return Err(SpecError::new(path.clone(), reason));
+        }
         Ok(Self {
             attitude: BlockSlot::of(&layout, blocks::ATTITUDE, path)?,
             gyro_bias: BlockSlot::of(&layout, blocks::GYRO_BIAS, path)?,
@@ -143,6 +170,17 @@ impl<K: Kinematics> RateBiasModel<K> {
             hold: RateHold::new(noise.gyro_sample),
             propagation: None,
         })
+    }
+
+    /// One step from x = [attitude, b] with gyro reading `gyro_b` held for `dt_s`: x⁺, F and
+    /// Q (the kinematics' module docs) and the increment q̂_ω.
+    pub fn transition(
+        &self,
+        x: &SVector<f64, NX>,
+        gyro_b: &Vector3<f64>,
+        dt_s: f64,
+    ) -> Transition<NX, NDX> {
+        K::transition(self, x, &RateStep { gyro_b: *gyro_b, dt_s })
     }
 
     /// Propagations that reused the previous gyroscope reading.
@@ -159,7 +197,7 @@ impl<K: Kinematics> RateBiasModel<K> {
     /// Q = blkdiag(G·diag(N²/Ts)·Gᵀ (with the rate-proportional term at the rate `u`),
     /// diag(σ_bω²)·Ts) on [δattitude (A), δb (3)], the attitude block of x⁺ set to `att_next`.
     #[allow(clippy::too_many_arguments)]
-    pub(crate) fn assemble<const NX: usize, const NDX: usize, const A: usize, const XA: usize>(
+    pub(crate) fn assemble<const A: usize, const XA: usize>(
         &self,
         x: &SVector<f64, NX>,
         att_next: &SVector<f64, XA>,
@@ -184,7 +222,7 @@ impl<K: Kinematics> RateBiasModel<K> {
 }
 
 /// Applies a transition to the engine's x, F and Q; returns its increment.
-pub(crate) fn apply<const NX: usize, const NDX: usize>(
+fn apply<const NX: usize, const NDX: usize>(
     step: &Transition<NX, NDX>,
     x: &mut [f64],
     f: &mut MatWriter<'_>,
@@ -196,7 +234,9 @@ pub(crate) fn apply<const NX: usize, const NDX: usize>(
     step.increment
 }
 
-impl<K: Kinematics> ProcessModel<Epoch> for RateBiasModel<K> {
+impl<K: Kinematics<NX, NDX>, const NX: usize, const NDX: usize> ProcessModel<Epoch>
+    for RateBiasModel<K, NX, NDX>
+{
     fn name(&self) -> &str {
         K::KIND
     }
@@ -231,7 +271,8 @@ impl<K: Kinematics> ProcessModel<Epoch> for RateBiasModel<K> {
     ) -> Result<(), ModelError> {
         let dt_s = checked_dt(ctx)?;
         let gyro_b = self.hold.rate(ctx)?;
-        let increment = K::step(self, x, &gyro_b, dt_s, f, q);
+        let x0 = SVector::<f64, NX>::from_column_slice(&x[..NX]);
+        let increment = apply(&K::transition(self, &x0, &RateStep { gyro_b, dt_s }), x, f, q);
         self.propagation = Some(Propagation::rotation_only(increment, dt_s));
         Ok(())
     }
@@ -243,7 +284,7 @@ impl<K: Kinematics> ProcessModel<Epoch> for RateBiasModel<K> {
     fn accumulate(&mut self, ctx: &Epoch, x: &mut [f64]) -> Result<(), ModelError> {
         let dt_s = checked_dt(ctx)?;
         let gyro_b = self.hold.rate(ctx)?;
-        let increment = K::accumulate(self, x, &gyro_b, dt_s)?;
+        let increment = K::accumulate(self, x, &RateStep { gyro_b, dt_s })?;
         self.propagation = Some(Propagation::rotation_only(increment, dt_s));
         Ok(())
     }
@@ -253,14 +294,22 @@ impl<K: Kinematics> ProcessModel<Epoch> for RateBiasModel<K> {
     }
 }
 
-impl<K: Kinematics> AttitudeProcess for RateBiasModel<K> {
+impl<K: Kinematics<NX, NDX>, const NX: usize, const NDX: usize> AttitudeProcess
+    for RateBiasModel<K, NX, NDX>
+{
     fn layout(&self) -> &StateLayout {
         &self.layout
     }
 
     fn initialise(&mut self, init: &InitialConditions<'_>, x: &mut [f64], p0: &mut DMatrix<f64>) {
         p0.fill(0.0);
-        K::initial_attitude(self, init.q_nav_from_body, self.noise.attitude_std, x, p0);
+        self.kinematics.initial_attitude(AttitudeInit {
+            q: init.q_nav_from_body,
+            std_rad: self.noise.attitude_std,
+            slot: self.attitude,
+            x,
+            p0,
+        });
         let b = self.gyro_bias;
         b.set_vec3(x, &self.noise.initial_bias(init.window));
         for i in 0..3 {
@@ -272,7 +321,7 @@ impl<K: Kinematics> AttitudeProcess for RateBiasModel<K> {
     }
 
     fn q_nav_from_body(&self, x: &[f64]) -> Quat {
-        K::attitude(self, x)
+        self.kinematics.attitude(self.attitude, x)
     }
 
     fn propagation(&self) -> Option<Propagation> {

@@ -14,10 +14,11 @@
 use magyq_ekf::{BlockKind, MatWriter, ModelError};
 use magyq_geometry::{Quat, h2, quat_from_rotation_vector, quat_mul};
 use magyq_spec::{KeyPath, SpecError};
-use nalgebra::{DMatrix, Matrix3, SVector, Vector3};
+use nalgebra::{Matrix3, SVector};
 
 use crate::accumulated::AccumulatedTransition;
-use crate::rate_bias::{Kinematics, RateBiasModel, apply, rate_bias_spec};
+use crate::rate_bias::{AttitudeInit, Kinematics, RateBiasModel, RateStep, rate_bias_spec};
+use crate::slots::BlockSlot;
 use crate::so3::right_jacobian;
 use crate::transition::Transition;
 
@@ -46,58 +47,34 @@ pub struct RotationErrorKinematics {
 }
 
 /// The multiplicative-error rate-bias model built from a [`RotationErrorKinematicsSpec`].
-pub type RotationErrorKinematicsModel = RateBiasModel<RotationErrorKinematics>;
+pub type RotationErrorKinematicsModel = RateBiasModel<RotationErrorKinematics, 7, 6>;
 
-impl RotationErrorKinematicsModel {
-    /// One step from x = [q, b] (nominal, 7) with gyro reading `gyro_b` held for `dt_s`;
-    /// F and Q act on the error state [δθ, δb] (6), as in the module docs.
-    pub fn transition(
-        &self,
-        x: &SVector<f64, 7>,
-        gyro_b: &Vector3<f64>,
-        dt_s: f64,
-    ) -> Transition<7, 6> {
-        let q = self.attitude.quat(x.as_slice());
-        let b = self.gyro_bias_at(x.as_slice());
-        let phi = (gyro_b - b) * dt_s;
-        let q_w = quat_from_rotation_vector(&phi);
-        let g: Matrix3<f64> = right_jacobian(&phi) * (-dt_s);
-        self.assemble(x, &quat_mul(&q, &q_w), &h2(&q_w).transpose(), &g, &(gyro_b - b), dt_s, q_w)
-    }
-}
-
-impl Kinematics for RotationErrorKinematics {
+impl Kinematics<7, 6> for RotationErrorKinematics {
     const KIND: &'static str = "rotation_error_kinematics";
     const ATTITUDE: (BlockKind, usize) = (BlockKind::RotationError, 4);
     type Memory = AccumulatedTransition;
 
-    fn step(
-        model: &RateBiasModel<Self>,
-        x: &mut [f64],
-        gyro_b: &Vector3<f64>,
-        dt_s: f64,
-        f: &mut MatWriter<'_>,
-        q: &mut MatWriter<'_>,
-    ) -> Quat {
-        apply(&model.transition(&SVector::from_column_slice(&x[..7]), gyro_b, dt_s), x, f, q)
+    /// x = [q, b] (nominal, 7); F and Q act on the error state [δθ, δb] (6), as in the
+    /// module docs.
+    fn transition(m: &RotationErrorKinematicsModel, x: &SVector<f64, 7>, r: &RateStep) -> Step {
+        let q = m.attitude.quat(x.as_slice());
+        let u = r.gyro_b - m.gyro_bias_at(x.as_slice());
+        let phi = u * r.dt_s;
+        let q_w = quat_from_rotation_vector(&phi);
+        let g: Matrix3<f64> = right_jacobian(&phi) * (-r.dt_s);
+        m.assemble(x, &quat_mul(&q, &q_w), &h2(&q_w).transpose(), &g, &u, r.dt_s, q_w)
     }
 
-    fn initial_attitude(
-        model: &RateBiasModel<Self>,
-        q: &Quat,
-        std_rad: f64,
-        x: &mut [f64],
-        p0: &mut DMatrix<f64>,
-    ) {
-        let a = model.attitude;
-        a.set_quat(x, q);
+    fn initial_attitude(&self, init: AttitudeInit<'_>) {
+        let a = init.slot;
+        a.set_quat(init.x, init.q);
         for i in 0..3 {
-            p0[(a.dx + i, a.dx + i)] = std_rad.powi(2);
+            init.p0[(a.dx + i, a.dx + i)] = init.std_rad.powi(2);
         }
     }
 
-    fn attitude(model: &RateBiasModel<Self>, x: &[f64]) -> Quat {
-        model.attitude.quat(x)
+    fn attitude(&self, slot: BlockSlot, x: &[f64]) -> Quat {
+        slot.quat(x)
     }
 
     fn memory(&self) -> Self::Memory {
@@ -119,20 +96,19 @@ impl Kinematics for RotationErrorKinematics {
     /// The mean of [`RotationErrorKinematicsModel::transition`], F and Q folded into the
     /// accumulator (`accumulated.rs`).
     fn accumulate(
-        model: &mut RateBiasModel<Self>,
+        m: &mut RotationErrorKinematicsModel,
         x: &mut [f64],
-        gyro_b: &Vector3<f64>,
-        dt_s: f64,
+        r: &RateStep,
     ) -> Result<Quat, ModelError> {
-        let q = model.attitude.quat(x);
-        let u = gyro_b - model.gyro_bias_at(x);
-        let phi = u * dt_s;
+        let q = m.attitude.quat(x);
+        let u = r.gyro_b - m.gyro_bias_at(x);
+        let phi = u * r.dt_s;
         let q_w = quat_from_rotation_vector(&phi);
-        model.attitude.set_quat(x, &quat_mul(&q, &q_w));
-        let g: Matrix3<f64> = right_jacobian(&phi) * (-dt_s);
-        let q_aa = model.noise.attitude_q(&g, dt_s, &u);
-        let q_bb = model.noise.bias_q(dt_s);
-        model.kinematics.accumulated.push(&h2(&q_w).transpose(), &g, &q_aa, &q_bb);
+        m.attitude.set_quat(x, &quat_mul(&q, &q_w));
+        let g: Matrix3<f64> = right_jacobian(&phi) * (-r.dt_s);
+        let q_aa = m.noise.attitude_q(&g, r.dt_s, &u);
+        let q_bb = m.noise.bias_q(r.dt_s);
+        m.kinematics.accumulated.push(&h2(&q_w).transpose(), &g, &q_aa, &q_bb);
         Ok(q_w)
     }
 
@@ -140,3 +116,6 @@ impl Kinematics for RotationErrorKinematics {
         self.accumulated.take(f, q);
     }
 }
+
+/// One step of the multiplicative-error model.
+type Step = Transition<7, 6>;
