@@ -3,6 +3,7 @@
 
 use magyq_ekf::{Block, BlockKind, EkfError, MatWriter, StateLayout};
 use magyq_geometry::{EulerZyx, Quat, h1, h2, h3, quat_from_euler_zyx, skew};
+use magyq_sensors::{FieldState, SinceReading};
 use magyq_spec::{KeyPath, SpecError, gate, positive};
 use nalgebra::{Matrix3, Matrix3x4, Matrix4, Matrix4x3, Vector3, Vector4};
 
@@ -384,4 +385,44 @@ pub(crate) fn write_two_epoch_r(
     let rm = Matrix3::identity() * two_sigma_sq + gyro_quat_noise_cov(q_w, x, n, dt_s);
     r.set_block(0, 0, &(rm * r_inflation));
     Ok(())
+}
+
+/// The inputs of a two-epoch update (MARU, Eqs 40–42; AGU, Eqs 44–46): the reading now, the
+/// previous one with the propagation since, and the rotation between them re-linearised at
+/// the current b̂_qω (read at `gyro_quat_bias_x` of x). None when the update does not apply:
+/// no reading now, no previous one passed, or not one quasi-static period of `state` at both.
+///
+/// # Errors
+/// The re-linearised rotation is zero or not finite (`index` names the sample).
+pub(crate) fn two_epoch_inputs<'a>(
+    reading: Option<Vector3<f64>>,
+    since: Option<&'a SinceReading>,
+    state: &FieldState,
+    x: &[f64],
+    gyro_quat_bias_x: usize,
+    index: u64,
+) -> Result<Option<(Vector3<f64>, &'a SinceReading, Quat)>, magyq_ekf::ModelError> {
+    let (Some(y_now), Some(since)) = (reading, since) else { return Ok(None) };
+    if !since.same_period(state) || since.rotation.steps() == 0 {
+        return Ok(None);
+    }
+    let q_w = since.rotation.at_bias(&quat_at(x, gyro_quat_bias_x)).map_err(|e| {
+        magyq_ekf::ModelError::new(format!("sample {index}: rotation since the last reading: {e}"))
+    })?;
+    Ok(Some((y_now, since, q_w)))
+}
+
+/// The reference of a quasi-static field update (Eqs 35–36) and the reading now: None when
+/// the detector is not in a period, the period's reference is not the Earth's and
+/// `only_earth_reference` asks for it, or either is missing.
+#[inline]
+pub(crate) fn qsf_inputs(
+    state: &FieldState,
+    only_earth_reference: bool,
+    reading: Option<Vector3<f64>>,
+) -> Option<(Vector3<f64>, Vector3<f64>)> {
+    if !state.in_period || (only_earth_reference && !state.earth_reference) {
+        return None;
+    }
+    Some((state.reference_nav?, reading?))
 }

@@ -8,7 +8,7 @@ use nalgebra::{Matrix3x4, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::common::{
-    blocks, check_common, default_gyro_noise, quat_at, require_attitude, require_vector,
+    blocks, check_common, default_gyro_noise, require_attitude, require_vector, two_epoch_inputs,
     write_two_epoch_r,
 };
 use crate::spec::{BoxedMeasurement, MeasurementModelSpec};
@@ -130,16 +130,10 @@ impl MeasurementModel<Epoch> for Maru {
         h: &mut MatWriter<'_>,
         r: &mut MatWriter<'_>,
     ) -> Result<bool, ModelError> {
-        let (Some(y_now), Some(since)) = (ctx.sample.mag_b_ut, ctx.mag_since.as_ref()) else {
-            return Ok(false);
-        };
-        if !since.same_period(&ctx.mag) || since.rotation.steps() == 0 {
-            return Ok(false);
-        }
+        let (reading, since) = (ctx.sample.mag_b_ut, ctx.mag_since.as_ref());
+        let inputs = two_epoch_inputs(reading, since, &ctx.mag, x, self.bias_x, ctx.index)?;
+        let Some((y_now, since, q_w)) = inputs else { return Ok(false) };
         let y_prev = since.reading;
-        let q_w = since.rotation.at_bias(&quat_at(x, self.bias_x)).map_err(|e| {
-            ModelError::new(format!("sample {}: rotation since the last reading: {e}", ctx.index))
-        })?;
         let (innov, h_bias) = maru_innovation(&q_w, &y_prev, &y_now);
         y.copy_from_slice(innov.as_slice());
         // −h3(Q, y_prev)·J, J = −∂Q/∂b_qω (= (dt/Ts₀)·I for one step)

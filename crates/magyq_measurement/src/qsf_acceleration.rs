@@ -8,8 +8,8 @@ use nalgebra::{Matrix3, Matrix3x4, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::common::{
-    AttitudeSlot, blocks, check_common, optional_vector, require_attitude, rotation_error_jacobian,
-    vec3_at,
+    AttitudeSlot, blocks, check_common, optional_vector, qsf_inputs, require_attitude,
+    rotation_error_jacobian, vec3_at,
 };
 use crate::qsf_magnetic::qsf_residual;
 use crate::spec::{BoxedMeasurement, MeasurementModelSpec};
@@ -132,13 +132,8 @@ impl MeasurementModel<Epoch> for QsfAcceleration {
         h: &mut MatWriter<'_>,
         r: &mut MatWriter<'_>,
     ) -> Result<bool, ModelError> {
-        let st = &ctx.acc;
-        if !st.in_period || (self.only_earth_reference && !st.earth_reference) {
-            return Ok(false);
-        }
-        let (Some(f_ref), Some(y_a)) = (st.reference_nav, ctx.sample.acc_b) else {
-            return Ok(false);
-        };
+        let inputs = qsf_inputs(&ctx.acc, self.only_earth_reference, ctx.sample.acc_b);
+        let Some((f_ref, y_a)) = inputs else { return Ok(false) };
         let q = self.attitude.quat(x);
         let b_a = self.accel_bias.map_or_else(Vector3::zeros, |(xo, _)| vec3_at(x, xo));
         let f = y_a - b_a;

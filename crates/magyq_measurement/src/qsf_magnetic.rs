@@ -7,7 +7,9 @@ use magyq_spec::{KeyPath, SpecError, positive};
 use nalgebra::{Matrix3, Matrix3x4, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::common::{AttitudeSlot, check_common, require_attitude, rotation_error_jacobian};
+use crate::common::{
+    AttitudeSlot, check_common, qsf_inputs, require_attitude, rotation_error_jacobian,
+};
 use crate::spec::{BoxedMeasurement, MeasurementModelSpec};
 
 /// Innovation of a QSF update: `v_ref − h2(q̂) v_b` (Eqs 35, 36).
@@ -123,13 +125,8 @@ impl MeasurementModel<Epoch> for QsfMagnetic {
         h: &mut MatWriter<'_>,
         r: &mut MatWriter<'_>,
     ) -> Result<bool, ModelError> {
-        let st = &ctx.mag;
-        if !st.in_period || (self.only_earth_reference && !st.earth_reference) {
-            return Ok(false);
-        }
-        let (Some(m_ref), Some(y_m)) = (st.reference_nav, ctx.sample.mag_b_ut) else {
-            return Ok(false);
-        };
+        let inputs = qsf_inputs(&ctx.mag, self.only_earth_reference, ctx.sample.mag_b_ut);
+        let Some((m_ref, y_m)) = inputs else { return Ok(false) };
         let q = self.attitude.quat(x);
         y.copy_from_slice(qsf_residual(&q, &y_m, &m_ref).as_slice());
         self.attitude.write_jacobian(h, 0, x, &q, &y_m);
