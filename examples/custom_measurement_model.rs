@@ -20,7 +20,7 @@
 use magyq::ekf::{BlockKind, MatWriter, MeasurementModel, ModelError, StateLayout};
 use magyq::geometry::{Quat, h1, h2};
 use magyq::measurement::{BoxedMeasurement, MeasurementModelSpec, measurement_part};
-use magyq::sensors::Epoch;
+use magyq::sensors::{Epoch, blocks};
 use magyq::spec::{KeyPath, Kind, SpecError, positive};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -58,7 +58,7 @@ impl MeasurementModelSpec for TiltSpec {
         positive(path, "max_norm_error_m_s2", self.max_norm_error_m_s2)?;
         positive(path, "sigma_m_s2", self.sigma_m_s2)?;
         let att = layout
-            .require("attitude", BlockKind::Quaternion)
+            .require(blocks::ATTITUDE, BlockKind::Quaternion)
             .map_err(|e| SpecError::new(path.clone(), e.to_string()))?;
         Ok(Box::new(Tilt { spec: self.clone(), x_att: att.x_offset, dx_att: att.dx_offset }))
     }
