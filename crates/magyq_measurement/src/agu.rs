@@ -8,8 +8,8 @@ use nalgebra::{Matrix3, Matrix3x4, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::common::{
-    blocks, check_common, default_gyro_noise, require_attitude, require_vector, two_epoch_inputs,
-    write_two_epoch_r,
+    TwoEpochInputs, blocks, check_common, default_gyro_noise, require_attitude, require_vector,
+    two_epoch_inputs, write_two_epoch_r,
 };
 use crate::spec::{BoxedMeasurement, MeasurementModelSpec};
 
@@ -139,7 +139,7 @@ impl MeasurementModel<Epoch> for Agu {
     ) -> Result<bool, ModelError> {
         let (reading, since) = (ctx.sample.acc_b, ctx.acc_since.as_ref());
         let inputs = two_epoch_inputs(reading, since, &ctx.acc, x, self.gyro_bias_x, ctx.index)?;
-        let Some((y_now, since, q_w)) = inputs else { return Ok(false) };
+        let Some(TwoEpochInputs { y_now, since, q_w }) = inputs else { return Ok(false) };
         let (y_prev, b, d) = (since.reading, since.accel_bias_b, since.accel_bias_decay);
         let (innov, h_gyro, h_accel) = agu_innovation(&q_w, &y_prev, &y_now, &b, &d);
         y.copy_from_slice(innov.as_slice());

@@ -387,9 +387,18 @@ pub(crate) fn write_two_epoch_r(
     Ok(())
 }
 
-/// The inputs of a two-epoch update (MARU, Eqs 40–42; AGU, Eqs 44–46): the reading now, the
-/// previous one with the propagation since, and the rotation between them re-linearised at
-/// the current b̂_qω (read at `gyro_quat_bias_x` of x). None when the update does not apply:
+/// The inputs of a two-epoch update (MARU, Eqs 40–42; AGU, Eqs 44–46).
+pub(crate) struct TwoEpochInputs<'a> {
+    /// The reading now, body frame.
+    pub y_now: Vector3<f64>,
+    /// The previous reading and the propagation since.
+    pub since: &'a SinceReading,
+    /// The rotation between them, re-linearised at the current b̂_qω.
+    pub q_w: Quat,
+}
+
+/// [`TwoEpochInputs`] of this epoch, b̂_qω read at `gyro_quat_bias_x` of x; None when the update
+/// does not apply:
 /// no reading now, no previous one passed, or not one quasi-static period of `state` at both.
 ///
 /// # Errors
@@ -401,7 +410,7 @@ pub(crate) fn two_epoch_inputs<'a>(
     x: &[f64],
     gyro_quat_bias_x: usize,
     index: u64,
-) -> Result<Option<(Vector3<f64>, &'a SinceReading, Quat)>, magyq_ekf::ModelError> {
+) -> Result<Option<TwoEpochInputs<'a>>, magyq_ekf::ModelError> {
     let (Some(y_now), Some(since)) = (reading, since) else { return Ok(None) };
     if !since.same_period(state) || since.rotation.steps() == 0 {
         return Ok(None);
@@ -409,7 +418,7 @@ pub(crate) fn two_epoch_inputs<'a>(
     let q_w = since.rotation.at_bias(&quat_at(x, gyro_quat_bias_x)).map_err(|e| {
         magyq_ekf::ModelError::new(format!("sample {index}: rotation since the last reading: {e}"))
     })?;
-    Ok(Some((y_now, since, q_w)))
+    Ok(Some(TwoEpochInputs { y_now, since, q_w }))
 }
 
 /// The reference of a quasi-static field update (Eqs 35–36) and the reading now: None when

@@ -8,8 +8,8 @@ use nalgebra::{Matrix3x4, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::common::{
-    blocks, check_common, default_gyro_noise, require_attitude, require_vector, two_epoch_inputs,
-    write_two_epoch_r,
+    TwoEpochInputs, blocks, check_common, default_gyro_noise, require_attitude, require_vector,
+    two_epoch_inputs, write_two_epoch_r,
 };
 use crate::spec::{BoxedMeasurement, MeasurementModelSpec};
 
@@ -132,7 +132,7 @@ impl MeasurementModel<Epoch> for Maru {
     ) -> Result<bool, ModelError> {
         let (reading, since) = (ctx.sample.mag_b_ut, ctx.mag_since.as_ref());
         let inputs = two_epoch_inputs(reading, since, &ctx.mag, x, self.bias_x, ctx.index)?;
-        let Some((y_now, since, q_w)) = inputs else { return Ok(false) };
+        let Some(TwoEpochInputs { y_now, since, q_w }) = inputs else { return Ok(false) };
         let y_prev = since.reading;
         let (innov, h_bias) = maru_innovation(&q_w, &y_prev, &y_now);
         y.copy_from_slice(innov.as_slice());
