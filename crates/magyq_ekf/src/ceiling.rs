@@ -44,18 +44,18 @@ impl Ekf {
         let Some(Ceiling { offset: o, max_variance: c }) = self.ceiling else { return };
         let (n, ld) = (self.n, self.n4);
         let at = |i: usize, j: usize| j * ld + i;
-        // W = F_b· P (3 × n, row r at kb[r·n4..]), then B = W F_b·ᵀ + Q_bb
+        // W = F_b· P (3 × n, row r at ceiling_fp[r·n4..]), then B = W F_b·ᵀ + Q_bb
         for r in 0..3 {
             for j in 0..n {
                 let mut acc = 0.0;
                 for k in 0..n {
                     acc += self.ws.f[at(o + r, k)] * self.state.p[at(k, j)];
                 }
-                self.ws.kb[r * ld + j] = acc;
+                self.ws.ceiling_fp[r * ld + j] = acc;
             }
         }
         let b = Matrix3::from_fn(|r, s| {
-            let w = &self.ws.kb[r * ld..r * ld + n];
+            let w = &self.ws.ceiling_fp[r * ld..r * ld + n];
             let fp: f64 = w.iter().enumerate().map(|(j, &wj)| wj * self.ws.f[at(o + s, j)]).sum();
             fp + self.ws.q[at(o + r, o + s)]
         });

@@ -10,7 +10,7 @@
 
 use crate::dense::all_finite;
 use crate::engine::Ekf;
-use crate::error::{EkfError, Fail, ModelError};
+use crate::error::{EkfError, Fail};
 use crate::model::{MeasurementModel, ProcessModel};
 use crate::report::UpdateReport;
 use crate::retract::normalize_quaternions;
@@ -60,15 +60,7 @@ impl Ekf {
         &mut self,
         model: &mut M,
     ) -> Result<(), EkfError> {
-        if !self.state.pending {
-            return Ok(());
-        }
-        self.state.pending = false;
-        self.flush_core(|f, q| {
-            model.take_accumulated(f, q);
-            Ok(())
-        })
-        .map_err(|e| e.named(model.name()))
+        self.flush_pending(model).map_err(|e| e.named(model.name()))
     }
 
     /// [`Ekf::update`] on an engine whose covariance may be pending: `process` flushes it
@@ -84,30 +76,24 @@ impl Ekf {
         P: ProcessModel<C> + ?Sized,
         M: MeasurementModel<C> + ?Sized,
     {
-        let flush = |ekf: &mut Ekf| {
-            if !ekf.state.pending {
-                return Ok(());
-            }
-            ekf.state.pending = false;
-            ekf.flush_core(|f, q| {
-                process.take_accumulated(f, q);
-                Ok(())
-            })
-        };
-        self.update_model(model, ctx, flush)
+        self.update_model(model, ctx, |ekf: &mut Ekf| ekf.flush_pending(process))
     }
 
-    /// The covariance half of a propagation with F and Q written by `write`.
-    pub(crate) fn flush_core<W>(&mut self, write: W) -> Result<(), Fail>
-    where
-        W: FnOnce(&mut MatWriter<'_>, &mut MatWriter<'_>) -> Result<(), ModelError>,
-    {
+    /// P ← Φ P Φᵀ + Q with `model`'s accumulated Φ and Q, if a propagation is pending.
+    fn flush_pending<C: ?Sized, M: ProcessModel<C> + ?Sized>(
+        &mut self,
+        model: &mut M,
+    ) -> Result<(), Fail> {
+        if !self.state.pending {
+            return Ok(());
+        }
+        self.state.pending = false;
         let (n, n4) = (self.n, self.n4);
         self.ws.f.fill(0.0);
         self.ws.q.fill(0.0);
         let mut fw = MatWriter::new(&mut self.ws.f, n, n, n4);
         let mut qw = MatWriter::new(&mut self.ws.q, n, n, n4);
-        write(&mut fw, &mut qw).map_err(Fail::Model)?;
+        model.take_accumulated(&mut fw, &mut qw);
         let (marked, q_rows) = (fw.footprint().off_diagonal_rows, qw.footprint().off_diagonal_rows);
         if let Some(fail) = self.propagate_written(marked, q_rows) {
             return Err(fail);

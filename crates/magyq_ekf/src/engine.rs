@@ -1,17 +1,13 @@
-//! `Ekf`: the allocation-free predict/update engine.
+//! `Ekf`: the engine's state, workspace and capacities, and access to x and P. Its steps are
+//! `predict.rs` and `update.rs` (with `stacked.rs`, `deferred.rs`, `consider.rs`,
+//! `ceiling.rs`).
 
-use crate::block_kernel::BlockOut;
 use crate::ceiling::Ceiling;
-use crate::dense::all_finite;
-use crate::error::{EkfError, Fail, ModelError};
+use crate::error::{Fail, ModelError};
+use crate::kernels::W;
 use crate::layout::StateLayout;
-use crate::model::{MeasurementModel, ProcessModel};
-use crate::report::{UpdateOutcome, UpdateReport};
-use crate::retract::{normalize_quaternions, retract};
-use crate::scalar::non_finite_block;
 use crate::state::EkfState;
 use crate::workspace::{Workspace, WorkspaceReq};
-use crate::writer::MatWriter;
 use magyq_state::StateError;
 
 /// Generic error-state EKF over a [`StateLayout`]: its [`EkfState`] (layout, x, P) and the
@@ -61,7 +57,7 @@ impl Ekf {
             state,
             ws,
             n,
-            n4: n.next_multiple_of(4),
+            n4: n.next_multiple_of(W),
             max_m: max_meas_dim,
             max_rows: max_stacked_rows.max(max_meas_dim.max(1)),
             arch: pulp::Arch::new(),
@@ -162,59 +158,6 @@ impl Ekf {
         self.state.p[i * self.n4 + j] = v;
     }
 
-    /// Propagates x and P with a process model: P ← F P Fᵀ + Q.
-    pub fn predict<C: ?Sized, M: ProcessModel<C> + ?Sized>(
-        &mut self,
-        model: &mut M,
-        ctx: &C,
-    ) -> Result<(), EkfError> {
-        self.flush(model)?;
-        self.predict_core(|x, f, q| model.predict(ctx, x, f, q)).map_err(|e| e.named(model.name()))
-    }
-
-    /// Applies one measurement update of a model.
-    pub fn update<C: ?Sized, M: MeasurementModel<C> + ?Sized>(
-        &mut self,
-        model: &mut M,
-        ctx: &C,
-    ) -> Result<UpdateReport, EkfError> {
-        self.refuse_pending().map_err(|e| e.named(model.name()))?;
-        self.update_model(model, ctx, |_| Ok(()))
-    }
-
-    /// One update of `model`; `before_p` as in `update_core`.
-    pub(crate) fn update_model<C, M, B>(
-        &mut self,
-        model: &mut M,
-        ctx: &C,
-        before_p: B,
-    ) -> Result<UpdateReport, EkfError>
-    where
-        C: ?Sized,
-        M: MeasurementModel<C> + ?Sized,
-        B: FnOnce(&mut Self) -> Result<(), Fail>,
-    {
-        let (m, gate, consider) = (model.dim(), model.chi2_gate(), model.consider_mask());
-        let gain = model.consider_gain();
-        if !(0.0..=1.0).contains(&gain) {
-            return Err(EkfError::Model {
-                model: model.name().to_string(),
-                source: ModelError::new(format!("consider_gain {gain} is outside [0, 1]")),
-            });
-        }
-        self.update_core(
-            m,
-            gate,
-            (consider, gain),
-            |x, y, h, r, u| {
-                let applies = model.measure(ctx, x, y, h, r)?;
-                Ok((applies, applies && model.consider_direction(x, u)))
-            },
-            before_p,
-        )
-        .map_err(|e| e.named(model.name()))
-    }
-
     /// An update on a pending (deferred, not flushed) covariance would use a P that lags x.
     pub(crate) fn refuse_pending(&self) -> Result<(), Fail> {
         if self.state.pending {
@@ -222,170 +165,6 @@ impl Ekf {
                 "the covariance propagation is deferred: flush it or use update_deferred",
             )));
         }
-        Ok(())
-    }
-
-    /// [`Ekf::predict`] with a closure `(x, F, Q)`; `name` is used in errors.
-    pub fn predict_with<F>(&mut self, name: &str, f: F) -> Result<(), EkfError>
-    where
-        F: FnOnce(&mut [f64], &mut MatWriter<'_>, &mut MatWriter<'_>) -> Result<(), ModelError>,
-    {
-        self.refuse_pending().map_err(|e| e.named(name))?;
-        self.predict_core(f).map_err(|e| e.named(name))
-    }
-
-    /// [`Ekf::update`] with a closure `(x, y, H, R)` of `m` rows; `name` is used in errors.
-    pub fn update_with<F>(
-        &mut self,
-        name: &str,
-        m: usize,
-        chi2_gate: Option<f64>,
-        f: F,
-    ) -> Result<UpdateReport, EkfError>
-    where
-        F: FnOnce(
-            &[f64],
-            &mut [f64],
-            &mut MatWriter<'_>,
-            &mut MatWriter<'_>,
-        ) -> Result<bool, ModelError>,
-    {
-        self.refuse_pending().map_err(|e| e.named(name))?;
-        self.update_core(
-            m,
-            chi2_gate,
-            (0, 0.0),
-            |x, y, h, r, _| Ok((f(x, y, h, r)?, false)),
-            |_| Ok(()),
-        )
-        .map_err(|e| e.named(name))
-    }
-
-    fn predict_core<F>(&mut self, model: F) -> Result<(), Fail>
-    where
-        F: FnOnce(&mut [f64], &mut MatWriter<'_>, &mut MatWriter<'_>) -> Result<(), ModelError>,
-    {
-        let n = self.n;
-        self.ws.f.fill(0.0);
-        self.ws.q.fill(0.0);
-        self.ws.x_alt.copy_from_slice(&self.state.x);
-        let n4 = self.n4;
-        let mut fw = MatWriter::new(&mut self.ws.f, n, n, n4);
-        let mut qw = MatWriter::new(&mut self.ws.q, n, n, n4);
-        let res = model(&mut self.state.x, &mut fw, &mut qw);
-        let (marked, q_rows) = (fw.footprint().off_diagonal_rows, qw.footprint().off_diagonal_rows);
-        if let Err(e) = res {
-            self.state.x.copy_from_slice(&self.ws.x_alt);
-            return Err(Fail::Model(e));
-        }
-        let failed = self.propagate_written(marked, q_rows);
-        normalize_quaternions(&self.state.layout, &mut self.state.x);
-        if failed.is_some() || !all_finite(&self.state.x) {
-            self.state.x.copy_from_slice(&self.ws.x_alt);
-            return Err(failed.unwrap_or(Fail::NonFiniteState("predict")));
-        }
-        std::mem::swap(&mut self.state.p, &mut self.ws.p_new);
-        Ok(())
-    }
-
-    /// P_new ← F P Fᵀ + Q from the F and Q written (rows `marked` / `q_rows` not diagonal),
-    /// after the variance ceiling; the failure, naming the culprit, when P_new is not finite.
-    pub(crate) fn propagate_written(&mut self, mut marked: u64, mut q_rows: u64) -> Option<Fail> {
-        self.shape_for_ceiling(&mut marked, &mut q_rows);
-        // A NaN/Inf in F or Q always makes F P Fᵀ + Q non-finite, so F and Q are only
-        // inspected (to name the culprit) when the result is non-finite.
-        if self.propagate_covariance(marked, q_rows) {
-            return None;
-        }
-        Some(if !all_finite(&self.ws.f) {
-            Fail::NonFiniteInput("F")
-        } else if !all_finite(&self.ws.q) {
-            Fail::NonFiniteInput("Q")
-        } else {
-            Fail::NonFiniteState("predict")
-        })
-    }
-
-    /// One update; `before_p` runs once the measurement applies, before P is read (a pending
-    /// deferred propagation is flushed there).
-    pub(crate) fn update_core<F, B>(
-        &mut self,
-        m: usize,
-        gate: Option<f64>,
-        (consider, consider_gain): (u64, f64),
-        model: F,
-        before_p: B,
-    ) -> Result<UpdateReport, Fail>
-    where
-        B: FnOnce(&mut Self) -> Result<(), Fail>,
-        F: FnOnce(
-            &[f64],
-            &mut [f64],
-            &mut MatWriter<'_>,
-            &mut MatWriter<'_>,
-            &mut [f64],
-        ) -> Result<(bool, bool), ModelError>,
-    {
-        let n = self.n;
-        if m == 0 || m > self.max_m {
-            return Err(Fail::Dimension { expected: self.max_m, got: m });
-        }
-        let (y, h, r) = (&mut self.ws.y[..m], &mut self.ws.h[..m * n], &mut self.ws.r[..m * m]);
-        y.fill(0.0);
-        h.fill(0.0);
-        r.fill(0.0);
-        let mut hw = MatWriter::new(h, m, n, m);
-        self.ws.u_dir.fill(0.0);
-        let (applies, direction) =
-            model(&self.state.x, y, &mut hw, &mut MatWriter::new(r, m, m, m), &mut self.ws.u_dir)
-                .map_err(Fail::Model)?;
-        let cols = hw.footprint().cols;
-        if !applies {
-            return Ok(UpdateReport {
-                outcome: UpdateOutcome::NotApplicable,
-                nis: f64::NAN,
-                dim: m,
-            });
-        }
-        // One cheap check of everything; only on failure find the culprit.
-        if !(all_finite(&self.ws.y[..m])
-            && all_finite(&self.ws.h[..m * n])
-            && all_finite(&self.ws.r[..m * m]))
-            && let Some(what) = non_finite_block(&self.ws.y, &self.ws.h, &self.ws.r, n, m, 0, m)
-        {
-            return Err(Fail::NonFiniteInput(what));
-        }
-        before_p(self)?;
-        self.load_working();
-        self.ws.dx.fill(0.0);
-        let nis = match self.apply_block(0, m, m, gate, cols) {
-            BlockOut::Applied(nis) => nis,
-            BlockOut::Gated(nis) => {
-                return Ok(UpdateReport { outcome: UpdateOutcome::Gated, nis, dim: m });
-            }
-            BlockOut::NotPositiveDefinite => return Err(Fail::NotPositiveDefinite),
-            BlockOut::NonFinite => return Err(Fail::NonFiniteState("update")),
-        };
-        if direction {
-            self.keep_consider_subspace(consider, consider_gain);
-        }
-        if consider != 0 {
-            // (after a direction too: the masked block then is P's exactly, not up to rounding)
-            self.keep_consider_states(consider, consider_gain);
-        }
-        self.commit_update()?;
-        Ok(UpdateReport { outcome: UpdateOutcome::Applied, nis, dim: m })
-    }
-
-    /// x ← x ⊕ δx and P ← Pw when both are finite (else nothing changes).
-    pub(crate) fn commit_update(&mut self) -> Result<(), Fail> {
-        let p_ok = self.store_working();
-        retract(&self.state.layout, &self.state.x, &self.ws.dx, &mut self.ws.x_alt);
-        if !(p_ok && all_finite(&self.ws.x_alt)) {
-            return Err(Fail::NonFiniteState("update"));
-        }
-        std::mem::swap(&mut self.state.p, &mut self.ws.p_new);
-        std::mem::swap(&mut self.state.x, &mut self.ws.x_alt);
         Ok(())
     }
 }

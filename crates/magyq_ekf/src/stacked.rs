@@ -8,13 +8,11 @@
 
 use std::ops::DerefMut;
 
-use crate::block_kernel::BlockOut;
-use crate::dense::all_finite;
 use crate::engine::Ekf;
 use crate::error::{EkfError, Fail, ModelError};
 use crate::model::MeasurementModel;
 use crate::report::{Refusal, UpdateOutcome, UpdateReport};
-use crate::scalar::non_finite_block;
+use crate::update::{BlockOut, non_finite_block};
 use crate::writer::MatWriter;
 
 impl Ekf {
@@ -102,33 +100,10 @@ impl Ekf {
             self.ws.blocks.push((i, row, m, cols));
             row += m;
         }
-        // The small-block kernel refuses a block with a non-finite y, H or R before P is
-        // touched, and the culprit is named then; the scalar rows need their inputs checked
-        // first: one check of everything, and only on failure find the culprit blocks.
-        let small = self.ws.blocks.iter().all(|&(_, _, m, _)| self.small_block(m));
-        let inputs_finite = || {
-            all_finite(&self.ws.y[..l])
-                && all_finite(&self.ws.h[..l * n])
-                && all_finite(&self.ws.r[..l * l])
-        };
-        if !small && !inputs_finite() {
-            let mut b = 0;
-            while b < self.ws.blocks.len() {
-                let (i, r0, m, _) = self.ws.blocks[b];
-                if let Some(what) =
-                    non_finite_block(&self.ws.y, &self.ws.h, &self.ws.r, n, l, r0, m)
-                {
-                    reports[i].outcome = UpdateOutcome::Refused(Refusal::NonFiniteInput(what));
-                    self.ws.blocks.remove(b);
-                } else {
-                    b += 1;
-                }
-            }
-        }
-
-        // The blocks in order, each gated on its NIS given the blocks applied before it.
+        // The blocks in order, each gated on its NIS given the blocks applied before it. A
+        // block with a non-finite y, H or R is refused before P is touched (S or ỹ is then
+        // non-finite) and its culprit named then.
         self.load_working();
-        self.ws.dx.fill(0.0);
         let mut applied = 0;
         for b in 0..self.ws.blocks.len() {
             let (i, r0, m, cols) = self.ws.blocks[b];

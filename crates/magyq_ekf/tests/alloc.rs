@@ -1,4 +1,5 @@
-//! Zero heap allocations per predict/update after `Ekf::new`.
+//! Zero heap allocations per predict/update after `Ekf::new`, on the fast kernels and on the
+//! reference path (a state of 14, a 4-row block, a general row of F past the fourth).
 #![allow(unsafe_code)] // the counting global allocator (tests/support/counting_alloc.rs)
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: failing loudly is the point
 
@@ -12,6 +13,9 @@ use magyq_ekf::{
 #[path = "../../../tests/support/counting_alloc.rs"]
 mod counting_alloc;
 use counting_alloc::{ALLOCS, TRACKED};
+
+/// The allocation count is global: the tests of this file run one at a time.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 /// Gyro-like process: rotates the quaternions a little, F = I + small, Q diagonal.
 struct Process {
@@ -34,7 +38,7 @@ impl ProcessModel<f64> for Process {
         x[8] += 0.001;
         f.set_identity_block(0, 0, self.n, 1.0);
         f.set_block(0, 3, &(nalgebra::Matrix3::identity() * -dt));
-        q.set_diagonal_block(0, &[1e-4; 10][..self.n]);
+        q.set_diagonal_block(0, &[1e-4; 16][..self.n]);
         Ok(())
     }
 }
@@ -193,6 +197,7 @@ fn cycle(ekf: &mut Ekf, p: &mut Process, m3: &mut Meas3, m1: &mut Meas1, k: usiz
 
 #[test]
 fn no_allocations_per_cycle() {
+    let _serial = ONE_AT_A_TIME.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
     // attitude: RotationError (4/3), gyro bias: Vector 3, q: Quaternion (4/4) → dx = 10.
     TRACKED.with(|t| t.set(true));
     let layout = StateLayout::new()
@@ -223,4 +228,62 @@ fn no_allocations_per_cycle() {
     });
     assert!(err.is_err());
     assert!(ALLOCS.load(Ordering::SeqCst) > after);
+    // (before the lock is released: the thread's exit must not count in the next test)
+    TRACKED.with(|t| t.set(false));
+}
+
+/// The reference path: every step of a 14-state engine, and on a 10-state one a 4-row update
+/// and an F with a general row past the fourth.
+#[test]
+fn no_allocations_on_the_reference_path() {
+    let _serial = ONE_AT_A_TIME.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    TRACKED.with(|t| t.set(true));
+    let layout = StateLayout::new()
+        .with_block("attitude", BlockKind::RotationError, 4)
+        .and_then(|l| l.with_block("gyro_bias", BlockKind::Vector, 3))
+        .and_then(|l| l.with_block("q", BlockKind::Quaternion, 4))
+        .unwrap();
+    let large = layout.clone().with_block("extra", BlockKind::Vector, 4).unwrap();
+    let mut engines = [Ekf::with_capacity(large, 4, 8), Ekf::with_capacity(layout, 4, 8)];
+    for e in &mut engines {
+        let n = e.layout().dx_dim();
+        e.set_p_diagonal(0, &vec![0.1; n]);
+    }
+    let (mut m3, mut m1) = (Meas3 { k: 0 }, Meas1 { big: false });
+    let (mut na, mut nan) = (Odd { nan: false }, Odd { nan: true });
+    let steps = |e: &mut Ekf, m3: &mut Meas3, m1: &mut Meas1, na: &mut Odd, nan: &mut Odd, k| {
+        let n = e.layout().dx_dim();
+        cycle(e, &mut Process { n }, m3, m1, k);
+        stacked_cycle(e, m3, m1, na, nan);
+        e.predict_with("general_row", |_, f, q| {
+            f.set_identity_block(0, 0, n, 1.0);
+            f.set(7, 1, 0.01);
+            q.set(7, 7, 1e-6);
+            Ok(())
+        })
+        .unwrap();
+        let rep = e
+            .update_with("four_rows", 4, None, |_, y, h, r| {
+                y.copy_from_slice(&[1e-3, -1e-3, 2e-3, 0.0]);
+                h.set_identity_block(0, 0, 4, 1.0);
+                r.set_identity_block(0, 0, 4, 0.1);
+                r.set(0, 1, 0.01);
+                r.set(1, 0, 0.01);
+                Ok(true)
+            })
+            .unwrap();
+        assert_eq!(rep.outcome, UpdateOutcome::Applied);
+    };
+    for e in &mut engines {
+        steps(e, &mut m3, &mut m1, &mut na, &mut nan, 0); // warm-up
+    }
+    let before = ALLOCS.load(Ordering::SeqCst);
+    for k in 0..200 {
+        for e in &mut engines {
+            steps(e, &mut m3, &mut m1, &mut na, &mut nan, k);
+        }
+    }
+    assert_eq!(ALLOCS.load(Ordering::SeqCst) - before, 0, "heap allocations on the reference path");
+    assert!(engines.iter().all(|e| e.x().iter().all(|v| v.is_finite())));
+    TRACKED.with(|t| t.set(false));
 }

@@ -1,6 +1,6 @@
 //! Schmidt–Kalman consider states (`MeasurementModel::consider_mask`): the engine's update
 //! against the dense Joseph form with the consider rows of the gain set to zero, for the
-//! small-block kernel (m ≤ 3), the scalar-row path (m = 4, non-diagonal R) and a 14-state
+//! block kernel (m ≤ 3), the reference path (m = 4, non-diagonal R) and a 14-state
 //! layout; refused by stacked updates. A consider direction (`consider_direction`) against the
 //! Joseph form with the gain K̃ = (I − Π) K, Π the projection onto the consider subspace. A
 //! partial update (`consider_gain` β) against the Joseph form with the consider rows of the gain
@@ -240,7 +240,7 @@ fn consider_direction_matches_dense_projected_gain() {
         // a direction inside the first block (as the heading direction of an attitude error)
         let d6 = DVector::from_fn(6, |i, _| if i < 3 { rng.sym() } else { 0.0 });
         case_with(&[3, 3], 3, true, 0, Some(d6.clone()), seed);
-        // with the second block masked too, and through the scalar-row path
+        // with the second block masked too, and through the reference path (m = 4)
         case_with(&[3, 3], 3, true, 0b111000, Some(d6.clone()), seed);
         case_with(&[3, 3], 4, false, 0b111000, Some(d6 * 3.0), seed);
         // a direction across blocks, part of it masked (only the unmasked part counts)

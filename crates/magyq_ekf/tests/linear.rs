@@ -169,8 +169,8 @@ fn predict_dense_matches_nalgebra() {
     }
 }
 
-/// Random P at n = 7, m = 3, with dense H and correlated R (decorrelated by the engine) and
-/// with sparse H and diagonal R: the engine equals the product-form Joseph update, its NIS is
+/// Random P at n = 7, m = 3 (the block kernel), with dense H and correlated R and with sparse
+/// H and diagonal R: the engine equals the product-form Joseph update, its NIS is
 /// yᵀ S⁻¹ y, and P stays exactly symmetric.
 #[test]
 fn dense_update_matches_product_form_joseph() {
@@ -182,7 +182,7 @@ fn sparse_update_with_diagonal_r_matches_product_form_joseph() {
     dense_or_sparse_update_matches_product_form_joseph(7, true);
 }
 
-/// n > 16: the engine's generic-size row kernel (columns not held in registers).
+/// n > 12: the reference path (`reference.rs`).
 #[test]
 fn large_state_update_matches_product_form_joseph() {
     dense_or_sparse_update_matches_product_form_joseph(19, false);

@@ -1,4 +1,5 @@
-//! Propagation with diagonal rows of F (the structured path) equals the dense F P Fᵀ + Q.
+//! Propagation with diagonal rows of F (the small-filter kernel when only the first four rows
+//! are general and n ≤ 12, the reference otherwise) equals the dense F P Fᵀ + Q.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: failing loudly is the point
 
 use magyq_ekf::{BlockKind, Ekf, StateLayout};
@@ -87,8 +88,9 @@ fn identity_f_keeps_p_plus_q() {
 }
 
 /// F and Q written the way the attitude models write them (a leading block of general rows,
-/// then a diagonal run) take the footprint-guided path; an asymmetric Q, including entries of
-/// the leading rows in later columns, enters as ½(Q + Qᵀ).
+/// then a diagonal run) take the small-filter kernel, which scans only the rows F's writer
+/// marked; an asymmetric Q, including entries of the leading rows in later columns, enters
+/// as ½(Q + Qᵀ).
 #[test]
 fn block_written_f_and_asymmetric_q_match_dense() {
     let mut rng = Lcg(77);

@@ -92,22 +92,24 @@ fn workspace_req_counts_the_scratch_only() {
     let l = layout();
     let r = Ekf::workspace_req(&l, 3, 3);
     let (nx, n, n4, m) = (7, 6, 8, 3);
+    // faer's Cholesky scratch of the reference update (one column of m, aligned).
+    let chol = faer::linalg::cholesky::llt::factor::cholesky_in_place_scratch::<f64>(
+        m,
+        faer::Par::Seq,
+        Default::default(),
+    );
     let f64s = nx
-        + 5 * n4 * n
+        + 4 * n4 * n
         + n * n
-        + 2 * n * n
-        + n
+        + 3 * n4
         + m * n
         + m * m
         + m
-        + m
-        + m * m
-        + n
-        + 3 * n4
-        + 2 * n4
-        + 2 * n;
+        + n4
+        + 2 * n
+        + (m * m + 2 * m + 5 * n * m)
+        + chol.unaligned_bytes_required().div_ceil(8);
     assert_eq!(r.f64s, f64s);
-    assert_eq!(r.indices, 3 * n + 4 * m);
-    assert_eq!(r.flags, n);
+    assert_eq!(r.indices, 4 * m);
     assert!(Ekf::workspace_req(&l, 6, 12).bytes() > r.bytes());
 }

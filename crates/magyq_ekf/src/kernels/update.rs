@@ -9,19 +9,24 @@
 //! n4); B, K and W are held as `C` groups of four lanes, compiled for AVX2/FMA where the CPU
 //! has it (pulp's run-time dispatch). Pw is updated on and above its diagonal 4 × 4 tiles
 //! and mirrored below them, so it stays exactly symmetric outside the diagonal tiles; the
-//! caller symmetrises those.
+//! caller symmetrises those. Blocks of more rows, or larger states, go through
+//! `reference::update`.
 
-use crate::lanes::{Arrays, Lanes, Vectors, W, array_of};
+use super::MAX_N4;
+use super::W;
+use super::lanes::{Arrays, Lanes, Vectors, array_of};
+use crate::update::BlockOut;
 
 /// Largest block handled here.
 pub(crate) const MAX_ROWS: usize = 3;
 
-/// Largest n4 handled here (beyond it B, K and W spill from the registers and scalar rows are
-/// faster, measured with `benches/ekf.rs`).
-pub(crate) const MAX_N4: usize = 12;
+/// Whether a block of `m` rows in a state of padded size `n4` is the kernel's.
+pub(crate) fn applies(m: usize, n4: usize) -> bool {
+    m <= MAX_ROWS && n4 <= MAX_N4
+}
 
 /// Rows `row..row + m` (m ≤ 3) of H, y and R (leading dimension `ld`), gated on `gate`.
-pub(crate) struct SmallBlock<'a> {
+pub(crate) struct Block<'a> {
     pub pw: &'a mut [f64],
     pub n: usize,
     pub n4: usize,
@@ -38,20 +43,7 @@ pub(crate) struct SmallBlock<'a> {
     pub cols: u64,
 }
 
-/// What a block did.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) enum BlockOut {
-    /// Applied (NIS).
-    Applied(f64),
-    /// Above the gate (NIS); nothing changed.
-    Gated(f64),
-    /// S not positive definite; nothing changed.
-    NotPositiveDefinite,
-    /// The innovation or the NIS is not a number (or the innovation infinite); nothing changed.
-    NonFinite,
-}
-
-impl SmallBlock<'_> {
+impl Block<'_> {
     /// Applies the block (m ≤ [`MAX_ROWS`], n4 ≤ [`MAX_N4`]).
     pub(crate) fn apply(self, arch: pulp::Arch) -> BlockOut {
         arch.dispatch(self)
@@ -74,7 +66,7 @@ impl SmallBlock<'_> {
     }
 }
 
-impl pulp::WithSimd for SmallBlock<'_> {
+impl pulp::WithSimd for Block<'_> {
     type Output = BlockOut;
 
     #[inline(always)]
@@ -139,8 +131,8 @@ fn inverse<const M: usize>(s: &[[f64; M]; M]) -> Option<[[f64; M]; M]> {
 /// The block with M rows and columns of `C` groups.
 #[inline(always)]
 #[allow(clippy::needless_range_loop)] // small-matrix algebra reads clearest with (i, j) indices
-fn block<L: Lanes, const M: usize, const C: usize>(lanes: L, blk: SmallBlock<'_>) -> BlockOut {
-    let SmallBlock { pw, n, n4, h, r, y, ld, row, dx, gate, cols, .. } = blk;
+fn block<L: Lanes, const M: usize, const C: usize>(lanes: L, blk: Block<'_>) -> BlockOut {
+    let Block { pw, n, n4, h, r, y, ld, row, dx, gate, cols, .. } = blk;
     // Only the columns the model wrote enter (the others of H are zero); the rows' values
     // there are read from H in place.
     let written = cols & if n >= 64 { u64::MAX } else { (1u64 << n) - 1 };
@@ -327,215 +319,140 @@ fn mirror<L: Lanes, const C: usize, const G: usize>(lanes: L, pcols: &mut [[[f64
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dense::{view, view_ld, view_mut, view_mut_ld};
+    use crate::reference::{self, Measurement, UpdateScratch};
 
-    /// Dense textbook Joseph update of one block: K = P Hᵀ S⁻¹, P ← (I − K H) P (I − K H)ᵀ + K R Kᵀ.
-    fn reference(
-        p: &[f64],
-        n: usize,
-        h: &[Vec<f64>],
-        r: &[Vec<f64>],
-        y: &[f64],
-    ) -> (Vec<f64>, Vec<f64>, f64) {
-        let m = h.len();
-        let pm = |i: usize, j: usize| p[j * n + i];
-        let b: Vec<Vec<f64>> = (0..m)
-            .map(|a| (0..n).map(|i| (0..n).map(|j| pm(i, j) * h[a][j]).sum()).collect())
-            .collect();
-        let s: Vec<Vec<f64>> = (0..m)
-            .map(|a| {
-                (0..m).map(|c| r[a][c] + (0..n).map(|j| h[a][j] * b[c][j]).sum::<f64>()).collect()
-            })
-            .collect();
-        // S⁻¹ by Gauss–Jordan.
-        let mut aug: Vec<Vec<f64>> = (0..m)
-            .map(|a| {
-                (0..2 * m)
-                    .map(|c| if c < m { s[a][c] } else { f64::from(u8::from(c - m == a)) })
-                    .collect()
-            })
-            .collect();
-        for c in 0..m {
-            let piv = aug[c][c];
-            for v in aug[c].iter_mut() {
-                *v /= piv;
-            }
-            for a in 0..m {
-                if a != c {
-                    let f = aug[a][c];
-                    let rowc = aug[c].clone();
-                    for (v, rc) in aug[a].iter_mut().zip(rowc) {
-                        *v -= f * rc;
-                    }
-                }
-            }
-        }
-        let si = |a: usize, c: usize| aug[a][m + c];
-        let k: Vec<Vec<f64>> = (0..n)
-            .map(|i| (0..m).map(|c| (0..m).map(|a| b[a][i] * si(a, c)).sum()).collect())
-            .collect();
-        let ikh = |i: usize, j: usize| {
-            f64::from(u8::from(i == j)) - (0..m).map(|c| k[i][c] * h[c][j]).sum::<f64>()
-        };
-        let mut out = vec![0.0; n * n];
-        for i in 0..n {
-            for j in 0..n {
-                let mut v = 0.0;
-                for a in 0..n {
-                    for c in 0..n {
-                        v += ikh(i, a) * pm(a, c) * ikh(j, c);
-                    }
-                }
-                for a in 0..m {
-                    for c in 0..m {
-                        v += k[i][a] * r[a][c] * k[j][c];
-                    }
-                }
-                out[j * n + i] = v;
-            }
-        }
-        let dx: Vec<f64> = (0..n).map(|i| (0..m).map(|c| k[i][c] * y[c]).sum()).collect();
-        let nis = (0..m).map(|a| (0..m).map(|c| y[a] * si(a, c) * y[c]).sum::<f64>()).sum();
-        (out, dx, nis)
-    }
-
-    /// Runs one block at row 1 of the stacked (h, r, y) on a copy of `pw0`; variant 0 and 1 are
-    /// the fused and unfused kernels, 2 the dispatched one. Returns the outcome, Pw and δx.
+    /// Runs one block at row 1 of the stacked (h, r, y) on copies of `pw0` and `dx0`; variants
+    /// 0 and 1 are the fused and unfused arrays, 2 the dispatched kernel, 3 the reference.
+    /// Returns the outcome, Pw and δx.
     fn run(
-        pw0: &[f64],
+        (pw0, dx0): (&[f64], &[f64]),
         (n, n4, m, ld): (usize, usize, usize, usize),
-        h: &[f64],
-        r: &[f64],
-        y: &[f64],
+        (h, r, y): (&[f64], &[f64], &[f64]),
         gate: Option<f64>,
         variant: usize,
     ) -> (BlockOut, Vec<f64>, Vec<f64>) {
-        let (mut pw, mut dx) = (pw0.to_vec(), vec![0.0; n4]);
-        let blk = SmallBlock {
-            pw: &mut pw,
-            n,
-            n4,
-            h,
-            r,
-            y,
-            ld,
-            row: 1,
-            m,
-            dx: &mut dx,
-            gate,
-            cols: u64::MAX,
-        };
-        let out = match variant {
-            0 => blk.sized(Arrays::<true>),
-            1 => blk.sized(Arrays::<false>),
-            _ => blk.apply(pulp::Arch::new()),
+        let (mut pw, mut dx) = (pw0.to_vec(), dx0.to_vec());
+        let out = if variant == 3 {
+            let rows = Measurement {
+                y: view(&y[1..], m, 1),
+                h: view_ld(&h[1..], m, n, ld),
+                r: view_ld(&r[ld + 1..], m, m, ld),
+            };
+            let (p, d) = (view_mut_ld(&mut pw, n, n, n4), view_mut(&mut dx, n, 1));
+            reference::update(p, d, rows, gate, &mut UpdateScratch::new(n, m))
+        } else {
+            let dx = &mut dx;
+            let blk =
+                Block { pw: &mut pw, n, n4, h, r, y, ld, row: 1, m, dx, gate, cols: u64::MAX };
+            match variant {
+                0 => blk.sized(Arrays::<true>),
+                1 => blk.sized(Arrays::<false>),
+                _ => blk.apply(pulp::Arch::new()),
+            }
         };
         assert!(dx[n..].iter().all(|&v| v == 0.0), "dx padding");
-        dx.truncate(n);
         (out, pw, dx)
     }
 
-    /// Every (rows, groups, fused or not) variant gives the dense Joseph update; a gated or
-    /// indefinite block changes nothing.
+    /// ½(Pw + Pwᵀ), n × n without padding.
+    fn symmetric(pw: &[f64], n: usize, n4: usize) -> Vec<f64> {
+        (0..n * n).map(|e| 0.5 * (pw[(e / n) * n4 + e % n] + pw[(e % n) * n4 + e / n])).collect()
+    }
+
+    /// Every (rows, groups, fused or not) variant gives the reference Joseph update, with a
+    /// prior δx, sparse H and correlated R; a gated, indefinite or non-finite block changes
+    /// nothing, in the kernel as in the reference.
     #[test]
-    fn every_variant_matches_the_dense_joseph_update() {
+    fn every_variant_matches_the_reference() {
         let mut rnd = crate::test_rng::uniform(11);
         for n in [1usize, 3, 4, 6, 9, 11, 12] {
             for m in 1..=MAX_ROWS {
                 let n4 = n.next_multiple_of(W);
-                let a: Vec<f64> = (0..n * n).map(|_| rnd()).collect();
-                let p: Vec<f64> = (0..n * n)
-                    .map(|e| {
-                        let (i, j) = (e % n, e / n);
-                        (0..n).map(|t| a[t * n + i] * a[t * n + j]).sum::<f64>()
-                            + f64::from(u8::from(i == j))
-                    })
-                    .collect();
-                let hs: Vec<Vec<f64>> = (0..m)
-                    .map(|i| {
-                        (0..n).map(|j| if (i + 2 * j) % 3 == 2 { 0.0 } else { rnd() }).collect()
-                    })
-                    .collect();
-                // A correlated R = L Lᵀ + 0.1 I.
-                let l: Vec<f64> = (0..m * m).map(|_| rnd()).collect();
-                let rs: Vec<Vec<f64>> = (0..m)
-                    .map(|i| {
-                        (0..m)
-                            .map(|j| {
-                                (0..m).map(|t| l[t * m + i] * l[t * m + j]).sum::<f64>()
-                                    + 0.1 * f64::from(u8::from(i == j))
-                            })
-                            .collect()
-                    })
-                    .collect();
-                let ys: Vec<f64> = (0..m).map(|_| rnd()).collect();
-                let (p_ref, dx_ref, nis_ref) = reference(&p, n, &hs, &rs, &ys);
-                // Stacked layout: the block at rows 1.. of a leading dimension m + 1.
+                // Pw = A Aᵀ + I (padded), H with zeros, R = L Lᵀ + 0.1 I, at row 1 of ld = m + 1.
                 let ld = m + 1;
-                let mut h = vec![0.0; ld * n];
-                let mut r = vec![0.0; ld * ld];
-                let mut y = vec![0.0; ld];
-                for i in 0..m {
-                    y[1 + i] = ys[i];
-                    for j in 0..n {
-                        h[j * ld + 1 + i] = hs[i][j];
-                    }
-                    for j in 0..m {
-                        r[(1 + j) * ld + 1 + i] = rs[i][j];
-                    }
-                }
+                let a: Vec<f64> = (0..n * n).map(|_| rnd()).collect();
                 let mut pw0 = vec![0.0; n4 * n];
                 for j in 0..n {
-                    pw0[j * n4..j * n4 + n].copy_from_slice(&p[j * n..(j + 1) * n]);
-                }
-                for variant in 0..3 {
-                    for gate in [None, Some(0.9 * nis_ref)] {
-                        let (out, pw, dx) = run(&pw0, (n, n4, m, ld), &h, &r, &y, gate, variant);
-                        let what = format!("n {n} m {m} variant {variant} gate {gate:?}");
-                        if gate.is_some() {
-                            assert!(
-                                matches!(out, BlockOut::Gated(v) if (v - nis_ref).abs() < 1e-9),
-                                "{what}"
-                            );
-                            assert!(pw == pw0 && dx.iter().all(|&d| d == 0.0), "{what}");
-                            continue;
-                        }
-                        assert!(
-                            matches!(out, BlockOut::Applied(v) if (v - nis_ref).abs() < 1e-9),
-                            "{what}"
-                        );
-                        for j in 0..n {
-                            for i in 0..n {
-                                let sym = 0.5 * (pw[j * n4 + i] + pw[i * n4 + j]);
-                                assert!(
-                                    (sym - p_ref[j * n + i]).abs() < 1e-9,
-                                    "{what}: P({i}, {j})"
-                                );
-                                // Outside the diagonal tiles, one entry is the other's mirror.
-                                if i / W != j / W {
-                                    assert_eq!(
-                                        pw[j * n4 + i].to_bits(),
-                                        pw[i * n4 + j].to_bits(),
-                                        "{what}: mirror ({i}, {j})"
-                                    );
-                                }
-                            }
-                            assert!(
-                                pw[j * n4 + n..(j + 1) * n4].iter().all(|&v| v == 0.0),
-                                "{what}: padding"
-                            );
-                        }
-                        assert!(
-                            dx.iter().zip(&dx_ref).all(|(a, b)| (a - b).abs() < 1e-9),
-                            "{what}: dx"
-                        );
+                    for i in 0..n {
+                        let v: f64 = (0..n).map(|t| a[t * n + i] * a[t * n + j]).sum();
+                        pw0[j * n4 + i] = v + f64::from(u8::from(i == j));
                     }
                 }
-                // An indefinite S (a negative noise variance dominating) is refused untouched.
+                let mut h = vec![0.0; ld * n];
+                for j in 0..n {
+                    for i in 0..m {
+                        h[j * ld + 1 + i] = if (i + 2 * j) % 3 == 2 { 0.0 } else { rnd() };
+                    }
+                }
+                let l: Vec<f64> = (0..m * m).map(|_| rnd()).collect();
+                let mut r = vec![0.0; ld * ld];
+                for j in 0..m {
+                    for i in 0..m {
+                        let v: f64 = (0..m).map(|t| l[t * m + i] * l[t * m + j]).sum();
+                        r[(1 + j) * ld + 1 + i] = v + 0.1 * f64::from(u8::from(i == j));
+                    }
+                }
+                let mut y = vec![0.0; ld];
+                y[1..].iter_mut().for_each(|v| *v = rnd());
+                let mut dx0 = vec![0.0; n4];
+                dx0[..n].iter_mut().for_each(|v| *v = 0.1 * rnd());
+                let case = |h: &[f64], r: &[f64], y: &[f64], gate, variant| {
+                    run((&pw0, &dx0), (n, n4, m, ld), (h, r, y), gate, variant)
+                };
+                let (out_ref, p_ref, dx_ref) = case(&h, &r, &y, None, 3);
+                let BlockOut::Applied(nis_ref) = out_ref else {
+                    panic!("n {n} m {m}: {out_ref:?}")
+                };
+                let p_ref = symmetric(&p_ref, n, n4);
+                let scale = p_ref.iter().fold(1.0f64, |s, v| s.max(v.abs()));
+                for variant in 0..3 {
+                    let what = format!("n {n} m {m} variant {variant}");
+                    let (out, pw, dx) = case(&h, &r, &y, None, variant);
+                    let BlockOut::Applied(nis) = out else { panic!("{what}: {out:?}") };
+                    assert!((nis - nis_ref).abs() < 1e-12 * (1.0 + nis_ref), "{what}: NIS");
+                    let close = |a: &[f64], b: &[f64]| {
+                        a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12 * scale)
+                    };
+                    assert!(close(&symmetric(&pw, n, n4), &p_ref), "{what}: P");
+                    assert!(close(&dx[..n], &dx_ref[..n]), "{what}: dx");
+                    for j in 0..n {
+                        // Outside the diagonal tiles, one entry is the other's mirror.
+                        for i in (0..n).filter(|i| i / W != j / W) {
+                            assert_eq!(
+                                pw[j * n4 + i].to_bits(),
+                                pw[i * n4 + j].to_bits(),
+                                "{what}: mirror"
+                            );
+                        }
+                        assert!(pw[j * n4 + n..(j + 1) * n4].iter().all(|&v| v == 0.0), "{what}");
+                    }
+                }
+                // Gated, indefinite (a negative noise variance dominating) or non-finite
+                // blocks: refused untouched by the kernel and the reference alike.
                 let mut r_bad = r.clone();
                 r_bad[ld + 1] = -1e6;
-                let (out, pw, _) = run(&pw0, (n, n4, m, ld), &h, &r_bad, &y, None, 2);
-                assert_eq!(out, BlockOut::NotPositiveDefinite);
-                assert!(pw == pw0);
+                let (mut h_nan, mut y_nan) = (h.clone(), y.clone());
+                h_nan[(n - 1) * ld + m] = f64::NAN;
+                y_nan[m] = f64::INFINITY;
+                for variant in [2, 3] {
+                    let what = format!("n {n} m {m} variant {variant}");
+                    let (out, pw, dx) = case(&h, &r, &y, Some(0.9 * nis_ref), variant);
+                    assert!(
+                        matches!(out, BlockOut::Gated(v) if (v - nis_ref).abs() < 1e-9),
+                        "{what}"
+                    );
+                    assert!(pw == pw0 && dx == dx0, "{what}: gated");
+                    let (out, pw, dx) = case(&h, &r_bad, &y, None, variant);
+                    assert_eq!(out, BlockOut::NotPositiveDefinite, "{what}");
+                    assert!(pw == pw0 && dx == dx0, "{what}: indefinite");
+                    let (out, pw, dx) = case(&h_nan, &r, &y, None, variant);
+                    assert_eq!(out, BlockOut::NotPositiveDefinite, "{what}: NaN in H");
+                    assert!(pw == pw0 && dx == dx0, "{what}: NaN in H");
+                    let (out, pw, dx) = case(&h, &r, &y_nan, None, variant);
+                    assert_eq!(out, BlockOut::NonFinite, "{what}: infinite y");
+                    assert!(pw == pw0 && dx == dx0, "{what}: infinite y");
+                }
             }
         }
     }

@@ -1,12 +1,11 @@
-//! Groups of four f64 lanes for the small-block kernel (engine-internal): the CPU's vectors
+//! Groups of four f64 lanes for the block update kernel (engine-internal): the CPU's vectors
 //! where the run-time dispatch gives four f64 lanes (AVX2 + FMA), plain arrays otherwise.
 //! The kernel is written once on [`Lanes`]; spelling the vectors out keeps the compiler from
 //! re-vectorising the array code differently with every change around it.
 
 use pulp::Simd;
 
-/// Lanes of one group.
-pub(crate) const W: usize = 4;
+use super::{W, madd};
 
 /// `[f(0), f(1), …]`, always inlined (`std::array::from_fn` is not, in every variant of the
 /// kernel, and a call per small array costs more than the array).
@@ -41,7 +40,7 @@ pub(crate) trait Lanes: Copy {
     /// Scalar a b + c, fused when [`Lanes::FUSED`].
     #[inline(always)]
     fn madd1(self, a: f64, b: f64, c: f64) -> f64 {
-        if Self::FUSED { a.mul_add(b, c) } else { a * b + c }
+        madd(Self::FUSED, a, b, c)
     }
 }
 

@@ -1,5 +1,5 @@
 //! Propagation P ← F P Fᵀ + Q of a small filter (n4 ≤ 12) whose rows of F from the fifth on
-//! are diagonal (engine-internal).
+//! are diagonal (engine-internal): every shipped EKF, the attitude block first.
 //!
 //! With F_G the first four rows of F (one group of four lanes per column of the padded
 //! layout) and d = diag(F): T = F_G P (4 × n) and U = T F_Gᵀ (4 × 4) are the only products.
@@ -8,16 +8,26 @@
 //! the leading 4 × 4 block is ½(U + Uᵀ) + Q, and rows ≥ 4 of the first four columns are the
 //! mirror of their rows: the result is exactly symmetric, as P is. Rows among the first four
 //! that are diagonal are simply rows of F_G. Compiled for AVX2/FMA where the CPU has it (the
-//! caller runs inside pulp's dispatch).
+//! caller runs inside pulp's dispatch). Any other F goes through `reference::predict`.
 
-/// Lanes of one group.
-const W: usize = 4;
+use super::{MAX_N4, W, madd};
 
 /// Rows of F that may be general (one group).
 pub(crate) const LEAD: usize = W;
 
-/// Largest n4 handled here.
-pub(crate) const MAX_N4: usize = 12;
+/// The sign bit of an f64.
+const SIGN: u64 = 1 << 63;
+
+/// Whether the kernel takes this propagation: n4 ≤ [`MAX_N4`] and no row of F from the fifth
+/// on has a non-zero off its diagonal. Only the rows in `marked` (written off the diagonal)
+/// are scanned; a NaN counts as non-zero, so a non-finite F reaches the result.
+#[inline(always)]
+pub(crate) fn applies(f: &[f64], n: usize, n4: usize, marked: u64) -> bool {
+    let general = |i: usize| {
+        marked >> i & 1 == 1 && (0..n).any(|j| j != i && f[j * n4 + i].to_bits() & !SIGN != 0)
+    };
+    n4 <= MAX_N4 && !(LEAD..n).any(general)
+}
 
 /// One propagation: P, F, Q (n × n, leading dimension n4 with zero padding rows) into `out`.
 pub(crate) struct Lead<'a> {
@@ -30,12 +40,6 @@ pub(crate) struct Lead<'a> {
     pub n4: usize,
     /// Rows of Q written off the diagonal (bit i for row i).
     pub q_rows: u64,
-}
-
-/// a b + c, fused when `FMA`.
-#[inline(always)]
-fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
-    if FMA { a.mul_add(b, c) } else { a * b + c }
 }
 
 impl Lead<'_> {
@@ -85,14 +89,14 @@ impl Lead<'_> {
                 for e in 0..W {
                     let (fk, pv) = (&fg[c * W + e], pj[c][e]);
                     for l in 0..W {
-                        acc[l] = madd::<FMA>(fk[l], pv, acc[l]);
+                        acc[l] = madd(FMA, fk[l], pv, acc[l]);
                     }
                 }
             }
             *tj = acc;
             for (ub, &fv) in u.iter_mut().zip(fj) {
                 for l in 0..W {
-                    ub[l] = madd::<FMA>(acc[l], fv, ub[l]);
+                    ub[l] = madd(FMA, acc[l], fv, ub[l]);
                 }
             }
         }
@@ -103,11 +107,11 @@ impl Lead<'_> {
             let dj = d[j / W][j % W];
             let mut v = [[0.0; W]; C];
             for l in 0..W {
-                v[0][l] = madd::<FMA>(t[j][l], dj, half_lead * qj[0][l]);
+                v[0][l] = madd(FMA, t[j][l], dj, half_lead * qj[0][l]);
             }
             for c in 1..C {
                 for l in 0..W {
-                    v[c][l] = madd::<FMA>(d[c][l] * dj, pj[c][l], qj[c][l]);
+                    v[c][l] = madd(FMA, d[c][l] * dj, pj[c][l], qj[c][l]);
                 }
             }
             g0[j] = v[0];
@@ -145,11 +149,12 @@ impl Lead<'_> {
 mod tests {
     use super::*;
 
-    /// Fused and unfused variants equal the dense F P Fᵀ + ½(Q + Qᵀ), exactly symmetric, with
-    /// zero padding, for every size, general rows among the first four (leading or not) and an
-    /// asymmetric Q written off the diagonal in early and late rows.
+    /// Fused and unfused variants equal the reference F P Fᵀ + Q (symmetrised), are exactly
+    /// symmetric and keep the padding zero, for every size, general rows among the first four
+    /// (leading or not) and an asymmetric Q written off the diagonal in early and late rows;
+    /// the kernel takes exactly these Fs.
     #[test]
-    fn both_variants_match_the_dense_product() {
+    fn both_variants_match_the_reference() {
         let mut rnd = crate::test_rng::uniform(5);
         for n in 1..=12usize {
             let n4 = n.next_multiple_of(W);
@@ -197,6 +202,16 @@ mod tests {
                 };
                 let (p, f) = (padded(&pm), padded(&|i, j| fm[j * n + i]));
                 let q0 = padded(&|i, j| qm[j * n + i]);
+                let marked = general | if n > LEAD { 1 << (n - 1) } else { 0 };
+                assert!(applies(&f, n, n4, marked), "n {n} general {general:b}");
+                if n > LEAD {
+                    // A general row from the fifth on is the reference's, when marked.
+                    let mut g = f.clone();
+                    g[n - 1] = 0.1;
+                    assert!(!applies(&g, n, n4, marked) && applies(&g, n, n4, general));
+                }
+                let (mut fp, mut want) = (vec![0.0; n * n], vec![0.0; n4 * n]);
+                assert!(crate::reference::predict(n, n4, [&f, &p, &q0], &mut fp, &mut want));
                 for fused in [true, false] {
                     let (mut q, mut out) = (q0.clone(), vec![7.0; n4 * n]);
                     for j in 0..n {
@@ -207,13 +222,7 @@ mod tests {
                     assert!(finite);
                     for j in 0..n {
                         for i in 0..n {
-                            let mut v = 0.5 * (qm[j * n + i] + qm[i * n + j]);
-                            for k in 0..n {
-                                for l in 0..n {
-                                    v += fm[k * n + i] * pm(k, l) * fm[l * n + j];
-                                }
-                            }
-                            let got = out[j * n4 + i];
+                            let (got, v) = (out[j * n4 + i], want[j * n4 + i]);
                             let what =
                                 format!("n {n} general {general:b} fused {fused} ({i}, {j})");
                             assert!((got - v).abs() < 1e-12 * (1.0 + v.abs()), "{what}: {got} {v}");
