@@ -2,7 +2,7 @@
 //! it: predict P ← F P Fᵀ + Q; update with the innovation ỹ, S = H P Hᵀ + R, the gain
 //! K = P Hᵀ S⁻¹, the correction δx = K ỹ and the Joseph form
 //! P ← (I − K H) P (I − K H)ᵀ + K R Kᵀ (positive semi-definite for any K, so insensitive to
-//! rounding in K). The retraction x ⊕ δx is in `retract.rs`.
+//! rounding in K; math §10.2). The retraction x ⊕ δx is in `retract.rs`.
 //!
 //! Every propagation and update outside the two fast kernels (`kernels/`) runs here, and the
 //! kernels' tests check them against it. The Joseph products are associated so that none is
