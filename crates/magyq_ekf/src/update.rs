@@ -207,7 +207,7 @@ impl Ekf {
         let (pw, dx) = (view_mut_ld(&mut ws.pw, n, n, n4), view_mut(&mut ws.dx, n, 1));
         let out = reference::update(pw, dx, rows, gate, &mut ws.joseph);
         if matches!(out, BlockOut::Applied(_)) {
-            // Pw is symmetric only up to rounding now: the store averages every pair.
+            // Pw is symmetric only up to rounding now: the commit averages every pair.
             ws.pw_tiled = false;
         }
         out
