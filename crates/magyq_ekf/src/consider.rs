@@ -94,7 +94,7 @@ impl Ekf {
                 self.ws.pw[j * n4 + i] += add;
             }
         }
-        // the three terms are symmetric only up to rounding: let the store average every pair
+        // the three terms are symmetric only up to rounding: let the commit average every pair
         self.ws.pw_tiled = false;
         true
     }
