@@ -145,12 +145,12 @@ impl PyFilter {
         };
         let report = run_filter_timed(filter.as_mut(), records, sink, inputs.options.timing)
             .map_err(|e| {
-            let index = match &e {
-                RunError::Filter { index, .. } => Some(*index),
-                _ => None,
-            };
-            Stop::Run(e.to_string(), index)
-        })?;
+                let index = match &e {
+                    RunError::Filter { index, .. } => Some(*index),
+                    _ => None,
+                };
+                Stop::Run(e.to_string(), index)
+            })?;
         Ok(Output {
             t_ns: inputs.t_ns,
             quat,
